@@ -1,0 +1,1 @@
+"""Figures: value grids, learning curves, error plots. Plotting never computes a result."""

@@ -1,0 +1,1 @@
+"""From computed results to the report: fragments, results.json, provenance, LaTeX."""

@@ -1,0 +1,108 @@
+"""Small helpers that turn numbers from results.json into LaTeX source.
+
+Section renderers (:mod:`bellman.reporting.sections`) use these so that every number in the
+report is formatted in one place.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+_MACRO_NAME = re.compile(r"^[A-Za-z]+$")
+
+
+def fmt(x: float, digits: int = 2) -> str:
+    """Format a number for LaTeX math: fixed ``digits`` decimals, a proper minus sign, no ``-0``."""
+    x = float(x)
+    if not math.isfinite(x):
+        raise ValueError(f"cannot typeset a non-finite number: {x}")
+    text = f"{x:.{digits}f}"
+    if float(text) == 0.0:
+        text = text.lstrip("-")
+    return text
+
+
+def fmt_sci(x: float, digits: int = 2) -> str:
+    """Format a number as ``m \\times 10^{e}`` for LaTeX math."""
+    x = float(x)
+    if x == 0.0:
+        return "0"
+    mant, exp = f"{x:.{digits}e}".split("e")
+    return f"{mant} \\times 10^{{{int(exp)}}}"
+
+
+def fmt_int(x: float) -> str:
+    """Format an integer with thin-space thousands separators (``65\\,000``)."""
+    if float(x) != int(x):
+        raise ValueError(f"expected an integer value, got {x}")
+    return f"{int(x):,}".replace(",", "\\,")
+
+
+def macro(name: str, value: str) -> str:
+    """Return ``\\newcommand{\\name}{value}``; names are letters only (a LaTeX constraint)."""
+    if not _MACRO_NAME.match(name):
+        raise ValueError(f"LaTeX macro names must be letters only, got {name!r}")
+    return f"\\newcommand{{\\{name}}}{{{value}}}\n"
+
+
+def escape(text: str) -> str:
+    """Escape LaTeX's special characters in plain text."""
+    repl = {
+        "\\": r"\textbackslash{}",
+        "&": r"\&",
+        "%": r"\%",
+        "$": r"\$",
+        "#": r"\#",
+        "_": r"\_",
+        "{": r"\{",
+        "}": r"\}",
+        "~": r"\textasciitilde{}",
+        "^": r"\textasciicircum{}",
+    }
+    return "".join(repl.get(ch, ch) for ch in str(text))
+
+
+def tabular(
+    header: Sequence[str] | None,
+    rows: Sequence[Sequence[Any]],
+    align: str | None = None,
+) -> str:
+    """A booktabs ``tabular`` from already-formatted cells (strings are inserted verbatim)."""
+    ncol = len(rows[0]) if rows else len(header or [])
+    if any(len(r) != ncol for r in rows) or (header is not None and len(header) != ncol):
+        raise ValueError("every row of a table must have the same number of cells")
+    align = align or ("l" + "r" * (ncol - 1))
+    lines = [f"\\begin{{tabular}}{{{align}}}", "\\toprule"]
+    if header is not None:
+        lines += [" & ".join(header) + r" \\", "\\midrule"]
+    lines += [" & ".join(str(c) for c in r) + r" \\" for r in rows]
+    lines += ["\\bottomrule", "\\end{tabular}", ""]
+    return "\n".join(lines)
+
+
+def grid_tabular(values: Any, digits: int = 1, marks: dict[tuple[int, int], str] | None = None) -> str:
+    """A value grid as a boxed ``tabular`` (``[row][col]``, row 0 at the top), like Figure 2.
+
+    ``marks`` optionally prefixes cells with a label, e.g. ``{(0, 1): "A"}``.
+    """
+    arr = np.asarray(values, dtype=float)
+    if arr.ndim != 2:
+        raise ValueError(f"a value grid must be 2-D, got shape {arr.shape}")
+    marks = marks or {}
+    nrow, ncol = arr.shape
+    lines = ["\\begin{tabular}{|" + "r|" * ncol + "}", "\\hline"]
+    for r in range(nrow):
+        cells = []
+        for c in range(ncol):
+            cell = f"${fmt(arr[r, c], digits)}$"
+            if (r, c) in marks:
+                cell = f"\\textsuperscript{{{marks[(r, c)]}}}\\,{cell}"
+            cells.append(cell)
+        lines.append(" & ".join(cells) + r" \\ \hline")
+    lines += ["\\end{tabular}", ""]
+    return "\n".join(lines)
