@@ -12,7 +12,7 @@ import numpy as np
 
 
 def to_jsonable(obj: Any) -> Any:
-    """Convert numpy arrays and scalars (recursively) to plain JSON types, floats in full precision."""
+    """Convert numpy arrays and scalars (recursively) to plain JSON types, full-precision floats."""
     if isinstance(obj, dict):
         return {str(k): to_jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):

@@ -85,7 +85,9 @@ def tabular(
     return "\n".join(lines)
 
 
-def grid_tabular(values: Any, digits: int = 1, marks: dict[tuple[int, int], str] | None = None) -> str:
+def grid_tabular(
+    values: Any, digits: int = 1, marks: dict[tuple[int, int], str] | None = None
+) -> str:
     """A value grid as a boxed ``tabular`` (``[row][col]``, row 0 at the top), like Figure 2.
 
     ``marks`` optionally prefixes cells with a label, e.g. ``{(0, 1): "A"}``.

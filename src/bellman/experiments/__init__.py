@@ -1,0 +1,1 @@
+"""Experiments: one module per study, each a frozen config and ``run(config) -> result``."""

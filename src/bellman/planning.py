@@ -1,0 +1,400 @@
+"""Planning with a known model: Bellman operators, policy evaluation, value and policy iteration.
+
+Notation (the report's): for a finite MDP with transition array ``P[s, a, s']``, reward
+``R_a(s, s')`` and discount ``gamma``,
+
+- action values from state values (Sutton & Barto 2018, eq. 4.6):
+  :math:`q_v(s, a) = \\sum_{s'} p(s' \\mid s, a) [R_a(s, s') + \\gamma v(s')]`;
+- the Bellman expectation operator (eq. 4.5, report eq. ``eq:bellman-expectation``):
+  :math:`(T^\\pi v)(s) = \\sum_a \\pi(a \\mid s) q_v(s, a)`;
+- the Bellman optimality operator (eq. 4.10, report eq. ``eq:bellman-optimality``):
+  :math:`(T^* v)(s) = \\max_a q_v(s, a)`.
+
+Terminal (absorbing) states have value 0 by definition; every operator returns 0 there.
+All operators are vectorized over states; none loops over states.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import scipy.linalg
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from bellman.mdp import FiniteMDP, P_pi, check_gamma, check_policy, r_pi
+
+#: Relative/absolute tolerance within which two action values count as tied.
+TIE_ATOL = 1e-9
+
+
+class ConvergenceError(RuntimeError):
+    """An iterative solver did not meet its tolerance within ``max_iter`` iterations."""
+
+    def __init__(self, method: str, iterations: int, residual: float, tol: float) -> None:
+        super().__init__(
+            f"{method} did not converge in {iterations} iterations: last sup-norm residual "
+            f"{residual:.3e}, tolerance {tol:.3e}"
+        )
+        self.iterations = iterations
+        self.residual = residual
+        self.tol = tol
+
+
+@dataclass(frozen=True)
+class PlanningResult:
+    """What an iterative planner returns (cf. ``scipy.optimize.OptimizeResult``).
+
+    Attributes
+    ----------
+    values
+        ``(S,)`` final state values.
+    q
+        ``(S, A)`` action values ``q_v`` of the final ``values``.
+    policy
+        ``(S, A)`` boolean mask of the greedy (maximizing) actions, ties kept.
+    iterations
+        Number of sweeps (value iteration) or improvement steps (policy iteration).
+    residuals
+        ``residuals[t-1] = ||V_t - V_{t-1}||_inf`` for each iteration ``t``.
+    converged
+        Whether the stopping rule was met.
+    history
+        ``(iterations + 1, S)`` array of ``V_0 .. V_T`` when requested, else ``None``.
+    """
+
+    values: np.ndarray
+    q: np.ndarray
+    policy: np.ndarray
+    iterations: int
+    residuals: np.ndarray
+    converged: bool
+    history: np.ndarray | None = field(default=None, repr=False)
+
+
+def _check_values(mdp: FiniteMDP, v: Any, name: str = "v") -> np.ndarray:
+    v = np.asarray(v, dtype=float)
+    if v.shape != (mdp.n_states,):
+        raise ValueError(f"{name} must have shape (S,) = ({mdp.n_states},), got {v.shape}")
+    if not np.all(np.isfinite(v)):
+        raise ValueError(f"{name} contains NaN or infinite values")
+    return v
+
+
+def _check_tolerance(tol: Any, max_iter: Any) -> tuple[float, int]:
+    try:
+        tol_f = float(tol)
+    except (TypeError, ValueError):
+        raise ValueError(f"tol must be a positive number, got {tol!r}") from None
+    if not (np.isfinite(tol_f) and tol_f > 0):
+        raise ValueError(f"tol must be a positive number, got {tol!r}")
+    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
+        raise ValueError(f"max_iter must be a positive integer, got {max_iter!r}")
+    return tol_f, int(max_iter)
+
+
+def q_from_v(mdp: FiniteMDP, v: Any) -> np.ndarray:
+    """Action values of state values: ``q(s, a) = sum_{s'} P[s,a,s'] (R[s,a,s'] + gamma v[s'])``.
+
+    Sutton & Barto (2018), eq. 4.6. Returns ``(S, A)``; rows of terminal states are 0.
+    """
+    v = _check_values(mdp, v)
+    n_s, n_a = mdp.n_states, mdp.n_actions
+    if mdp.is_sparse:
+        future = (mdp.P @ v).reshape(n_s, n_a)
+    else:
+        future = (mdp.P.reshape(n_s * n_a, n_s) @ v).reshape(n_s, n_a)
+    q = mdp.expected_reward + mdp.gamma * future
+    if mdp.terminal is not None:
+        q[mdp.terminal] = 0.0
+    return q
+
+
+def bellman_expectation(mdp: FiniteMDP, pi: Any, v: Any) -> np.ndarray:
+    """Apply the Bellman expectation operator: ``(T^pi v)(s) = sum_a pi(a|s) q_v(s, a)``.
+
+    Sutton & Barto (2018), eq. 4.5; the report's eq. (``eq:bellman-expectation``).
+    """
+    pi = check_policy(mdp, pi)
+    return np.einsum("sa,sa->s", pi, q_from_v(mdp, v))
+
+
+def bellman_optimality(mdp: FiniteMDP, v: Any) -> np.ndarray:
+    """Apply the Bellman optimality operator: ``(T* v)(s) = max_a q_v(s, a)``.
+
+    Sutton & Barto (2018), eq. 4.10; the report's eq. (``eq:bellman-optimality``).
+    """
+    return q_from_v(mdp, v).max(axis=1)
+
+
+def linear_system(mdp: FiniteMDP, pi: Any) -> tuple[Any, np.ndarray]:
+    """The policy-evaluation system ``A v = b`` with ``A = I - gamma P_pi`` and ``b = r_pi``.
+
+    The report's eq. (``eq:linear-system``). Rows of terminal states read ``v(s) = 0``.
+    Dense ``A`` for a dense MDP, sparse CSR for a sparse one.
+    """
+    Ppi = P_pi(mdp, pi)
+    b = r_pi(mdp, pi)
+    n = mdp.n_states
+    if mdp.is_sparse:
+        A = sp.identity(n, format="csr") - mdp.gamma * Ppi
+        if mdp.terminal is not None:
+            keep = sp.diags(mdp.nonterminal.astype(float))
+            A = sp.csr_array(keep @ A + sp.diags(mdp.terminal.astype(float)))
+        else:
+            A = sp.csr_array(A)
+    else:
+        A = np.eye(n) - mdp.gamma * Ppi
+        if mdp.terminal is not None:
+            A[mdp.terminal] = 0.0
+            A[mdp.terminal, mdp.terminal] = 1.0
+    if mdp.terminal is not None:
+        b = np.where(mdp.terminal, 0.0, b)
+    return A, b
+
+
+def policy_evaluation(mdp: FiniteMDP, pi: Any, method: str = "auto") -> np.ndarray:
+    """Exact policy evaluation: solve ``(I - gamma P_pi) v = r_pi`` (report ``eq:linear-system``).
+
+    Sutton & Barto (2018), §4.1 (eq. 4.4 as a linear system). Never forms an inverse.
+
+    Parameters
+    ----------
+    mdp
+        The model.
+    pi
+        ``(S, A)`` policy.
+    method
+        ``"dense"`` (LU factorization, as ``numpy.linalg.solve`` does, plus a singularity
+        check), ``"sparse"`` (``scipy.sparse.linalg.spsolve``)
+        or ``"auto"`` (sparse when the MDP is stored sparse or has more than 2000 states).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(S,)`` values ``v_pi``.
+
+    Raises
+    ------
+    ValueError
+        If the system is singular: ``gamma = 1`` on a continuing problem, or a policy that does
+        not reach a terminal state with probability 1.
+    """
+    if method not in ("auto", "dense", "sparse"):
+        raise ValueError(f"method must be 'auto', 'dense' or 'sparse', got {method!r}")
+    if mdp.gamma == 1.0 and mdp.terminal is None:
+        raise ValueError(
+            "gamma = 1 makes I - gamma P_pi singular (P_pi has eigenvalue 1): use gamma < 1, "
+            "or mark absorbing terminal states"
+        )
+    A, b = linear_system(mdp, pi)
+    use_sparse = method == "sparse" or (method == "auto" and (mdp.is_sparse or mdp.n_states > 2000))
+    singular = ValueError(
+        f"I - gamma P_pi is singular for gamma = {mdp.gamma}: the policy does not end the "
+        "episode with probability 1 from every state"
+    )
+    if use_sparse:
+        A = sp.csc_array(A)
+        with np.errstate(all="ignore"):
+            try:
+                v = spla.spsolve(A, b)
+            except RuntimeError:
+                raise singular from None
+        if not np.all(np.isfinite(v)) or not np.allclose(A @ v, b, atol=1e-8, rtol=1e-8):
+            raise singular
+        return np.asarray(v, dtype=float)
+    A = A.toarray() if sp.issparse(A) else A
+    lu, piv = scipy.linalg.lu_factor(A, check_finite=False)
+    pivots = np.abs(np.diag(lu))
+    if np.min(pivots) <= 1e-12 * max(1.0, float(np.max(pivots))):
+        raise singular
+    return scipy.linalg.lu_solve((lu, piv), b, check_finite=False)
+
+
+def _stopping_threshold(gamma: float, tol: float) -> float:
+    """Residual below which ``||V_t - V*|| <= tol`` is guaranteed (report eq. ``eq:a-posteriori``).
+
+    ``||V_t - V*||_inf <= gamma / (1 - gamma) ||V_t - V_{t-1}||_inf``, so stopping once the
+    residual is at most ``tol (1 - gamma) / gamma`` meets ``tol``. For ``gamma = 0`` one sweep
+    is exact; for ``gamma = 1`` there is no such bound and the residual itself is used.
+    """
+    if gamma == 0.0:
+        return np.inf
+    if gamma >= 1.0:
+        return tol
+    return tol * (1.0 - gamma) / gamma
+
+
+def iterative_policy_evaluation(
+    mdp: FiniteMDP,
+    pi: Any,
+    tol: float = 1e-10,
+    max_iter: int = 100_000,
+    v0: Any = None,
+) -> PlanningResult:
+    """Iterative policy evaluation: ``V_{t+1} = T^pi V_t`` until ``||V_t - v_pi|| <= tol``.
+
+    Sutton & Barto (2018), §4.1 (synchronous sweeps). ``T^pi`` is a gamma-contraction, so the
+    a-posteriori bound of the report's Q5 applies and gives the stopping rule.
+
+    Raises
+    ------
+    ConvergenceError
+        If the tolerance is not met within ``max_iter`` sweeps.
+    """
+    pi = check_policy(mdp, pi)
+    tol, max_iter = _check_tolerance(tol, max_iter)
+    v = np.zeros(mdp.n_states) if v0 is None else _check_values(mdp, v0, "v0").copy()
+    threshold = _stopping_threshold(mdp.gamma, tol)
+    residuals = []
+    for _ in range(max_iter):
+        v_new = bellman_expectation(mdp, pi, v)
+        residuals.append(float(np.max(np.abs(v_new - v))))
+        v = v_new
+        if residuals[-1] <= threshold:
+            q = q_from_v(mdp, v)
+            return PlanningResult(
+                v, q, greedy_policy(mdp, v), len(residuals), np.asarray(residuals), True
+            )
+    raise ConvergenceError("iterative_policy_evaluation", max_iter, residuals[-1], tol)
+
+
+def greedy_policy(mdp: FiniteMDP, v: Any, atol: float = TIE_ATOL) -> np.ndarray:
+    """All greedy actions of ``v``: ``mask[s, a] = q_v(s, a) >= max_a' q_v(s, a') - tie``.
+
+    Sutton & Barto (2018), eq. 4.9 (policy improvement). Ties are kept: an action counts as
+    maximizing when it is within ``tie = atol * max(1, |max_a q_v(s, a)|)`` of the best.
+    Returns an ``(S, A)`` boolean mask with at least one ``True`` per row.
+    """
+    return greedy_mask(q_from_v(mdp, v), atol)
+
+
+def greedy_mask(q: Any, atol: float = TIE_ATOL) -> np.ndarray:
+    """The maximizing actions of an ``(..., A)`` array of action values, ties within ``atol``."""
+    q = np.asarray(q, dtype=float)
+    best = q.max(axis=-1, keepdims=True)
+    return q >= best - atol * np.maximum(1.0, np.abs(best))
+
+
+def greedy_action(mask: Any) -> np.ndarray:
+    """One action per state from a mask of optimal actions: the first in the action order.
+
+    The deterministic tie-break used wherever a single action is needed: with the gridworld's
+    order (north, south, east, west), north wins ties, then south, then east.
+    """
+    mask = np.asarray(mask, dtype=bool)
+    if mask.ndim != 2 or not np.all(mask.any(axis=1)):
+        raise ValueError("mask must be (S, A) with at least one True per row")
+    return np.argmax(mask, axis=1)
+
+
+def policy_from_mask(mask: Any) -> np.ndarray:
+    """The stochastic policy that spreads probability uniformly over the ``True`` actions."""
+    mask = np.asarray(mask, dtype=bool)
+    if mask.ndim != 2 or not np.all(mask.any(axis=1)):
+        raise ValueError("mask must be (S, A) with at least one True per row")
+    return mask / mask.sum(axis=1, keepdims=True)
+
+
+def value_iteration(
+    mdp: FiniteMDP,
+    tol: float = 1e-10,
+    max_iter: int = 100_000,
+    v0: Any = None,
+    record_history: bool = False,
+) -> PlanningResult:
+    """Value iteration: ``V_{t+1} = T* V_t`` from ``V_0`` (zero by default), Algorithm 1 of Q5.
+
+    Sutton & Barto (2018), §4.4, in synchronous form. The stopping rule comes from the bound
+    proved in the report's Q5 (eq. ``eq:a-posteriori``): once
+    ``gamma / (1 - gamma) * ||V_t - V_{t-1}||_inf <= tol`` the result satisfies
+    ``||V_t - V*||_inf <= tol``.
+
+    Parameters
+    ----------
+    mdp
+        The model; ``gamma < 1`` for the guarantee (``gamma = 1``: stop at ``residual <= tol``).
+    tol
+        Sup-norm accuracy promised for the returned values.
+    max_iter
+        Maximum number of sweeps.
+    v0
+        Initial values ``(S,)``; zeros when omitted, as in Algorithm 1.
+    record_history
+        Keep every iterate ``V_0 .. V_T`` in ``result.history``.
+
+    Returns
+    -------
+    PlanningResult
+        Values, their action values and greedy actions (ties kept), iterations, residuals.
+
+    Raises
+    ------
+    ConvergenceError
+        If the stopping rule is not met within ``max_iter`` sweeps (with the count and residual).
+    """
+    tol, max_iter = _check_tolerance(tol, max_iter)
+    v = np.zeros(mdp.n_states) if v0 is None else _check_values(mdp, v0, "v0").copy()
+    threshold = _stopping_threshold(mdp.gamma, tol)
+    history = [v] if record_history else None
+    residuals = []
+    for _ in range(max_iter):
+        q = q_from_v(mdp, v)
+        v_new = q.max(axis=1)
+        residuals.append(float(np.max(np.abs(v_new - v))))
+        v = v_new
+        if history is not None:
+            history.append(v)
+        if residuals[-1] <= threshold:
+            q = q_from_v(mdp, v)
+            return PlanningResult(
+                v,
+                q,
+                greedy_mask(q),
+                len(residuals),
+                np.asarray(residuals),
+                True,
+                None if history is None else np.asarray(history),
+            )
+    raise ConvergenceError("value_iteration", max_iter, residuals[-1], tol)
+
+
+def policy_iteration(mdp: FiniteMDP, max_iter: int = 1000, method: str = "auto") -> PlanningResult:
+    """Policy iteration: exact evaluation, then greedy improvement, until the policy is stable.
+
+    Sutton & Barto (2018), §4.3. Starts from the deterministic policy taking the first action
+    everywhere. Robust to ties: the current action is kept whenever it is among the greedy
+    actions (within :data:`TIE_ATOL`), so the loop cannot cycle between equally good policies.
+    Requires ``gamma < 1`` (or a model in which every policy is proper).
+
+    Returns
+    -------
+    PlanningResult
+        ``values`` = v of the final policy; ``residuals[k]`` = sup-norm change of the value
+        at improvement step ``k``; ``iterations`` = number of evaluations.
+    """
+    check_gamma(mdp.gamma)
+    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
+        raise ValueError(f"max_iter must be a positive integer, got {max_iter!r}")
+    n_s = mdp.n_states
+    actions = np.zeros(n_s, dtype=int)
+    v_old = None
+    residuals = []
+    for k in range(1, max_iter + 1):
+        pi = np.zeros((n_s, mdp.n_actions))
+        pi[np.arange(n_s), actions] = 1.0
+        v = policy_evaluation(mdp, pi, method=method)
+        if v_old is not None:
+            residuals.append(float(np.max(np.abs(v - v_old))))
+        v_old = v
+        q = q_from_v(mdp, v)
+        mask = greedy_mask(q)
+        keep = mask[np.arange(n_s), actions]
+        if np.all(keep):
+            return PlanningResult(v, q, mask, k, np.asarray(residuals), True)
+        actions = np.where(keep, actions, greedy_action(mask))
+    raise ConvergenceError(
+        "policy_iteration", max_iter, residuals[-1] if residuals else np.inf, 0.0
+    )
