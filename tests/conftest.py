@@ -1,0 +1,78 @@
+"""Shared test configuration: a derandomized hypothesis profile and a per-question summary.
+
+Test files are named after the homework question they grade (``test_q3_gridworld.py``,
+``test_ec_returns.py``); the summary at the end of the run groups results by that prefix so a
+grader reads one line per question.
+"""
+
+from __future__ import annotations
+
+import re
+from collections import defaultdict
+
+import pytest
+from hypothesis import HealthCheck, settings
+
+settings.register_profile(
+    "ci",
+    derandomize=True,
+    deadline=None,
+    max_examples=50,
+    print_blob=True,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+settings.load_profile("ci")
+
+_QUESTION = re.compile(r"test_(q\d+|ec)_")
+_ORDER = ["Q1", "Q2", "Q3", "Q4", "Q5", "Q6", "Q7", "EC"]
+_TITLES = {
+    "Q1": "recursive value function",
+    "Q2": "policy evaluation as a linear system",
+    "Q3": "gridworld values under fixed policies",
+    "Q4": "Bellman optimality, optimal policy, q*",
+    "Q5": "value iteration and its contraction",
+    "Q6": "optimal gridworld",
+    "Q7": "Q-learning: chain and CartPole",
+    "EC": "n-step and lambda returns",
+}
+
+
+def _question(nodeid: str) -> str:
+    match = _QUESTION.search(nodeid.split("::")[0])
+    return match.group(1).upper() if match else "other"
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config):  # noqa: D103
+    counts: dict[str, dict[str, int]] = defaultdict(lambda: defaultdict(int))
+    for outcome in ("passed", "failed", "error", "skipped", "xfailed", "xpassed"):
+        for report in terminalreporter.stats.get(outcome, []):
+            if getattr(report, "when", "call") not in ("call", "setup") and outcome != "error":
+                continue
+            if outcome == "skipped" and report.when not in ("setup", "call"):
+                continue
+            nodeid = getattr(report, "nodeid", "")
+            if not nodeid:
+                continue
+            counts[_question(nodeid)][outcome] += 1
+    if not counts:
+        return
+    write = terminalreporter.write_line
+    terminalreporter.section("grades by homework question")
+    for q in _ORDER + sorted(set(counts) - set(_ORDER)):
+        if q not in counts:
+            if q in _TITLES:
+                write(f"{q:<5} {_TITLES[q]:<40} no tests")
+            continue
+        c = counts[q]
+        bad = c["failed"] + c["error"]
+        status = "PASS" if bad == 0 and c["passed"] > 0 else "FAIL"
+        extra = f", {c['skipped']} skipped" if c["skipped"] else ""
+        write(f"{q:<5} {_TITLES.get(q, ''):<40} {status}  {c['passed']} passed, {bad} failed{extra}")
+
+
+@pytest.fixture
+def rng():
+    """A seeded generator for tests that sample (each test gets the same stream)."""
+    import numpy as np
+
+    return np.random.default_rng(20200424)
