@@ -1,0 +1,282 @@
+"""The extra credit's studies on the 19-state random walk (Sutton & Barto 2018, Fig. 7.2, 12.3).
+
+Two studies share one protocol (:class:`RandomWalkConfig`, :func:`run`): ``n_runs``
+independent runs, each learning from ``V = 0`` over its first ``n_episodes`` episodes; after
+every episode the RMS error over the states against the true values is taken, and the error
+is averaged over the episodes and the runs, for every step size ``alpha`` and every ``n``
+(online n-step TD) or ``lambda`` (the offline lambda-return algorithm).
+
+Common random numbers: each run's episodes are generated once, from its own seeded generator,
+and reused for every ``alpha``, every ``n`` and every ``lambda`` (the policy is fixed, so the
+episodes do not depend on what is learned). The curves thus differ only by the algorithm.
+
+The third study (:class:`BiasVarianceConfig`, :func:`run_bias_variance`) measures, for a
+fixed value estimate, the bias and the variance of :math:`G^{(n)}_0` and
+:math:`G^{\\lambda}_0` from every start state, the numbers behind parts (iii) and (vi).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from bellman.envs.random_walk import RandomWalk
+from bellman.learning.td import (
+    EpisodeBatch,
+    n_step_td_batch,
+    offline_lambda_return_batch,
+    pad_episodes,
+)
+
+#: The step sizes of both RMS studies: the textbook's grid 0, 0.1, ..., 1 refined, with
+#: extra points below 0.1 where the best step size of large n and lambda lies.
+DEFAULT_ALPHAS: tuple[float, ...] = (
+    0.0, 0.005, 0.01, 0.02, 0.03, 0.04, 0.05, 0.075, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4,
+    0.45, 0.5, 0.55, 0.6, 0.65, 0.7, 0.75, 0.8, 0.85, 0.9, 0.95, 1.0,
+)  # fmt: skip
+
+
+def key(x: float) -> str:
+    """The JSON key of a parameter value: ``f"{x:g}"`` (``0.975 -> "0.975"``, ``1.0 -> "1"``)."""
+    return f"{float(x):g}"
+
+
+@dataclass(frozen=True)
+class RandomWalkConfig:
+    """Configuration of the two RMS-error studies (Figures 7.2 and 12.3 of the textbook)."""
+
+    n_states: int = 19
+    """Number of non-terminal states of the walk (exits -1 on the left, +1 on the right)."""
+    n_runs: int = 100
+    """Independent runs, each with its own episodes, averaged over."""
+    n_episodes: int = 10
+    """Episodes per run; the error is averaged over the values after each of them."""
+    seed: int = 20200424
+    """Root seed; run ``i`` draws its episodes from ``SeedSequence(seed).spawn(n_runs)[i]``."""
+    ns: tuple[int, ...] = (1, 2, 4, 8, 16, 32, 64, 128, 256, 512)
+    """The n of the n-step TD study (Figure 7.2)."""
+    lambdas: tuple[float, ...] = (0.0, 0.4, 0.8, 0.9, 0.95, 0.975, 0.99, 1.0)
+    """The lambda of the offline lambda-return study (Figure 12.3)."""
+    alphas: tuple[float, ...] = DEFAULT_ALPHAS
+    """Step sizes, the same for every n and lambda."""
+
+    def walk(self) -> RandomWalk:
+        """The walk studied: ``n_states`` states, rewards -1 (left exit) and +1 (right exit)."""
+        return RandomWalk(self.n_states, left_reward=-1.0, right_reward=1.0)
+
+
+@dataclass(frozen=True)
+class RandomWalkResult:
+    """RMS errors of the two studies, ``[parameter, alpha]``, averaged over runs and episodes."""
+
+    config: RandomWalkConfig
+    true_values: np.ndarray
+    n_step_rms: np.ndarray
+    """``(len(ns), len(alphas))``."""
+    lambda_return_rms: np.ndarray
+    """``(len(lambdas), len(alphas))``."""
+    mean_episode_length: float
+
+    def as_json(self) -> dict[str, Any]:
+        """The fragment's ``random_walk`` entries (string keys: ``str(n)``, ``f"{x:g}"``)."""
+        cfg = self.config
+
+        def table(params: tuple, rms: np.ndarray) -> dict[str, dict[str, float]]:
+            return {
+                key(p): {key(a): float(v) for a, v in zip(cfg.alphas, row, strict=True)}
+                for p, row in zip(params, rms, strict=True)
+            }
+
+        def best(params: tuple, rms: np.ndarray) -> dict[str, dict[str, float]]:
+            i = np.argmin(rms, axis=1)
+            return {
+                key(p): {"alpha": float(cfg.alphas[j]), "rms": float(rms[k, j])}
+                for k, (p, j) in enumerate(zip(params, i, strict=True))
+            }
+
+        return {
+            "config": asdict(cfg),
+            "true_values": self.true_values,
+            "mean_episode_length": self.mean_episode_length,
+            "n_step_rms": table(cfg.ns, self.n_step_rms),
+            "lambda_return_rms": table(cfg.lambdas, self.lambda_return_rms),
+            "n_step_best": best(cfg.ns, self.n_step_rms),
+            "lambda_return_best": best(cfg.lambdas, self.lambda_return_rms),
+        }
+
+
+def episode_batches(config: RandomWalkConfig) -> list[EpisodeBatch]:
+    """The studies' episodes: batch ``e`` holds episode ``e`` of every run (seeded per run)."""
+    walk = config.walk()
+    seeds = np.random.SeedSequence(config.seed).spawn(config.n_runs)
+    per_run = [walk.episodes(np.random.default_rng(s), config.n_episodes) for s in seeds]
+    return [pad_episodes([run[e] for run in per_run]) for e in range(config.n_episodes)]
+
+
+def rms_study(
+    config: RandomWalkConfig, batches: list[EpisodeBatch], learner: Any, params: tuple
+) -> np.ndarray:
+    """Average RMS error ``[parameter, alpha]`` of ``learner(V, batch, param, alphas)``.
+
+    Every run starts from ``V = 0``; after each episode the RMS error over the states is
+    taken; the errors are averaged over episodes and runs.
+    """
+    walk = config.walk()
+    truth = walk.true_values()
+    alphas = np.asarray(config.alphas, dtype=float)
+    out = np.empty((len(params), alphas.size))
+    for k, p in enumerate(params):
+        V = np.zeros((config.n_runs, alphas.size, walk.n_states + 1))
+        total = np.zeros((config.n_runs, alphas.size))
+        for batch in batches:
+            V = learner(V, batch, p, alphas)
+            total += np.sqrt(np.mean((V[:, :, : walk.n_states] - truth) ** 2, axis=-1))
+        out[k] = total.mean(axis=0) / len(batches)
+    return out
+
+
+def run(config: RandomWalkConfig = RandomWalkConfig()) -> RandomWalkResult:
+    """Run the n-step TD study and the offline lambda-return study on the same episodes."""
+    batches = episode_batches(config)
+    lengths = np.concatenate([b.lengths for b in batches])
+    return RandomWalkResult(
+        config=config,
+        true_values=config.walk().true_values(),
+        n_step_rms=rms_study(config, batches, n_step_td_batch, config.ns),
+        lambda_return_rms=rms_study(config, batches, offline_lambda_return_batch, config.lambdas),
+        mean_episode_length=float(lengths.mean()),
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# Bias and variance of G^(n) and G^lambda for a fixed value estimate
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class BiasVarianceConfig:
+    """Configuration of the bias/variance measurement behind parts (iii) and (vi)."""
+
+    n_states: int = 19
+    """The walk (as in :class:`RandomWalkConfig`)."""
+    n_samples: int = 2000
+    """Episodes sampled from each start state."""
+    seed: int = 4771
+    """Root seed: one child per start state, one more for the perturbed estimate."""
+    ns: tuple[int, ...] = (1, 2, 4, 8, 16, 32, 64, 128, 256, 512)
+    """The n of the n-step returns measured."""
+    lambdas: tuple[float, ...] = (
+        0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 0.975, 0.99, 1.0,
+    )  # fmt: skip
+    """The lambda of the lambda-returns measured."""
+    noise_scale: float = 0.5
+    """Standard deviation of the fixed Gaussian error added to v_pi in the "perturbed" estimate."""
+    estimates: tuple[str, ...] = field(default=("zero", "perturbed", "true"))
+    """Fixed estimates V: "zero" (V = 0, where learning starts), "perturbed" (v_pi plus a fixed
+    seeded error), "true" (V = v_pi exactly: every return is unbiased)."""
+
+
+@dataclass(frozen=True)
+class BiasVarianceResult:
+    """Per estimate, per parameter and per start state: the mean error and the variance."""
+
+    config: BiasVarianceConfig
+    true_values: np.ndarray
+    estimates: dict[str, np.ndarray]
+    """The fixed value estimates, ``(n_states,)`` each."""
+    n_step_bias: dict[str, np.ndarray]
+    """``E[G^(n)_0 | S_0 = s] - v_pi(s)`` estimated, ``(len(ns), n_states)`` per estimate."""
+    n_step_variance: dict[str, np.ndarray]
+    """``Var[G^(n)_0 | S_0 = s]`` (sample variance), ``(len(ns), n_states)``."""
+    lambda_bias: dict[str, np.ndarray]
+    lambda_variance: dict[str, np.ndarray]
+
+    def summary(self, bias: np.ndarray, variance: np.ndarray) -> dict[str, np.ndarray]:
+        """State-averaged squared bias, variance and their sum, one entry per parameter.
+
+        The squared bias is estimated without bias: ``(mean - v)^2 - variance / n_samples``,
+        so that an unbiased return shows about 0 instead of the sampling noise.
+        """
+        sq = np.mean(bias**2 - variance / self.config.n_samples, axis=1)
+        var = np.mean(variance, axis=1)
+        return {"squared_bias": sq, "variance": var, "mse": sq + var}
+
+    def as_json(self) -> dict[str, Any]:
+        """The fragment's ``random_walk.bias_variance`` entry."""
+        out: dict[str, Any] = {
+            "config": asdict(self.config),
+            "true_values": self.true_values,
+            "estimates": {},
+        }
+        for name in self.config.estimates:
+            out["estimates"][name] = {
+                "values": self.estimates[name],
+                "n_step": {
+                    "bias": self.n_step_bias[name],
+                    "variance_per_state": self.n_step_variance[name],
+                    **self.summary(self.n_step_bias[name], self.n_step_variance[name]),
+                },
+                "lambda_return": {
+                    "bias": self.lambda_bias[name],
+                    "variance_per_state": self.lambda_variance[name],
+                    **self.summary(self.lambda_bias[name], self.lambda_variance[name]),
+                },
+            }
+        return out
+
+
+def value_estimates(config: BiasVarianceConfig, walk: RandomWalk) -> dict[str, np.ndarray]:
+    """The fixed estimates named in ``config.estimates``, each ``(n_states,)``."""
+    truth = walk.true_values()
+    noise_seed = np.random.SeedSequence(config.seed).spawn(walk.n_states + 1)[-1]
+    noise = config.noise_scale * np.random.default_rng(noise_seed).standard_normal(truth.size)
+    known = {"zero": np.zeros_like(truth), "perturbed": truth + noise, "true": truth}
+    unknown = set(config.estimates) - set(known)
+    if unknown:
+        raise ValueError(f"unknown estimates {sorted(unknown)}; known are {sorted(known)}")
+    return {name: known[name] for name in config.estimates}
+
+
+def start_returns(
+    batch: EpisodeBatch, V: np.ndarray, ns: tuple, lambdas: tuple, gamma: float = 1.0
+) -> tuple[np.ndarray, np.ndarray]:
+    r"""All :math:`G^{(n)}_0` and :math:`G^\lambda_0` of a batch, as weighted TD-error sums.
+
+    With ``V`` fixed, :math:`\delta_t = R_{t+1} + \gamma V(S_{t+1}) - V(S_t)` telescopes:
+    :math:`G_{0:n} = V(S_0) + \sum_{t<n} \gamma^t \delta_t` and
+    :math:`G^\lambda_0 = V(S_0) + \sum_t (\gamma\lambda)^t \delta_t` (proved in the report),
+    so both are one matrix product. ``V`` is ``(S,)`` with terminal entry 0. Returns
+    ``(B, len(ns))`` and ``(B, len(lambdas))``.
+    """
+    L = batch.max_length
+    values = V[batch.states]  # (B, L + 1)
+    delta = batch.rewards + gamma * values[:, 1:] - values[:, :-1]  # 0 over the padding
+    t = np.arange(L)
+    w_n = np.stack([np.where(t < n, gamma**t, 0.0) for n in ns], axis=1)
+    w_lam = np.stack([(gamma * lam) ** t for lam in lambdas], axis=1)  # 0 ** 0 = 1
+    return values[:, :1] + delta @ w_n, values[:, :1] + delta @ w_lam
+
+
+def run_bias_variance(config: BiasVarianceConfig = BiasVarianceConfig()) -> BiasVarianceResult:
+    """Sample ``n_samples`` episodes from every start state; measure bias and variance."""
+    walk = RandomWalk(config.n_states, left_reward=-1.0, right_reward=1.0)
+    truth = walk.true_values()
+    estimates = value_estimates(config, walk)
+    tables = {k: np.append(v, 0.0) for k, v in estimates.items()}  # terminal entry 0
+    seeds = np.random.SeedSequence(config.seed).spawn(walk.n_states + 1)[:-1]
+    shape_n, shape_l = (len(config.ns), walk.n_states), (len(config.lambdas), walk.n_states)
+    nb = {k: np.empty(shape_n) for k in estimates}
+    nv = {k: np.empty(shape_n) for k in estimates}
+    lb = {k: np.empty(shape_l) for k in estimates}
+    lv = {k: np.empty(shape_l) for k in estimates}
+    for s in range(walk.n_states):
+        batch = pad_episodes(walk.episodes(np.random.default_rng(seeds[s]), config.n_samples, s))
+        for name, V in tables.items():
+            Gn, Gl = start_returns(batch, V, config.ns, config.lambdas, walk.gamma)
+            nb[name][:, s] = Gn.mean(axis=0) - truth[s]
+            nv[name][:, s] = Gn.var(axis=0, ddof=1)
+            lb[name][:, s] = Gl.mean(axis=0) - truth[s]
+            lv[name][:, s] = Gl.var(axis=0, ddof=1)
+    return BiasVarianceResult(config, truth, estimates, nb, nv, lb, lv)
