@@ -67,7 +67,9 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config):  # noqa: D103
         bad = c["failed"] + c["error"]
         status = "PASS" if bad == 0 and c["passed"] > 0 else "FAIL"
         extra = f", {c['skipped']} skipped" if c["skipped"] else ""
-        write(f"{q:<5} {_TITLES.get(q, ''):<40} {status}  {c['passed']} passed, {bad} failed{extra}")
+        write(
+            f"{q:<5} {_TITLES.get(q, ''):<40} {status}  {c['passed']} passed, {bad} failed{extra}"
+        )
 
 
 @pytest.fixture

@@ -1,0 +1,172 @@
+"""Q3: the gridworld's values under fixed policies, solved as a linear system.
+
+Everything the Q3 notebook shows is computed here: values of the uniform and up-biased
+policies (both interpretations), the recursion checked term by term at a chosen cell, a
+comparison of further policies, and how the values move with gamma.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from bellman.envs.gridworld import ACTIONS, Gridworld
+from bellman.mdp import (
+    FiniteMDP,
+    deterministic_policy,
+    policy_from_probabilities,
+    uniform_policy,
+)
+from bellman.planning import (
+    bellman_expectation,
+    greedy_policy,
+    iterative_policy_evaluation,
+    policy_evaluation,
+    policy_from_mask,
+)
+
+
+@dataclass(frozen=True)
+class PolicyEvaluationConfig:
+    """Configuration of the Q3 study (spec.md fixes every default)."""
+
+    gamma: float = 0.9
+    """Discount factor of the main results (the textbook's; the assignment leaves it open)."""
+    up_probabilities: dict[str, float] = field(
+        default_factory=lambda: {"north": 0.7, "south": 0.1, "east": 0.1, "west": 0.1}
+    )
+    """The assignment's non-uniform policy: north 0.7, every other action 0.1."""
+    check_cell: tuple[int, int] = (2, 2)
+    """Cell at which the recursion is written out term by term (the centre)."""
+    gammas: tuple[float, ...] = (0.5, 0.9, 0.99)
+    """Discount factors of the sensitivity study."""
+
+
+def toward_a_policy(world: Gridworld, mdp: FiniteMDP) -> np.ndarray:
+    """A hand-designed deterministic policy: walk to A by the shortest path, then jump.
+
+    North until row 0, then east or west along row 0 to A's column; in A any action jumps
+    (north is taken). It ignores B, so it shows what a simple, sensible plan is worth.
+    """
+    actions = np.empty(world.n_states, dtype=int)
+    for s in range(world.n_states):
+        r, c = world.cell(s)
+        if r > world.a[0]:
+            name = "north"
+        elif c < world.a[1]:
+            name = "east"
+        elif c > world.a[1]:
+            name = "west"
+        else:
+            name = "north"
+        actions[s] = ACTIONS.index(name)
+    return deterministic_policy(mdp, actions)
+
+
+def recursion_terms(
+    world: Gridworld, mdp: FiniteMDP, pi: np.ndarray, v: np.ndarray, cell: tuple[int, int]
+) -> dict[str, Any]:
+    """Every term of ``v(s) = sum_a pi(a|s) sum_s' P(s'|s,a) [R + gamma v(s')]`` at ``cell``.
+
+    With deterministic moves the inner sum has one term per action: ``s' = next(s, a)``.
+    """
+    s = world.state(cell)
+    terms = []
+    for a, name in enumerate(ACTIONS):
+        nxt, reward = world.step(cell, name)
+        s2 = world.state(nxt)
+        terms.append(
+            {
+                "action": name,
+                "pi": float(pi[s, a]),
+                "next": list(nxt),
+                "reward": reward,
+                "v_next": float(v[s2]),
+                "term": float(pi[s, a] * (reward + mdp.gamma * v[s2])),
+            }
+        )
+    total = float(sum(t["term"] for t in terms))
+    return {
+        "cell": list(cell),
+        "v": float(v[s]),
+        "terms": terms,
+        "sum": total,
+        "difference": total - float(v[s]),
+    }
+
+
+def run(config: PolicyEvaluationConfig = PolicyEvaluationConfig()) -> dict[str, Any]:
+    """Run the Q3 study; arrays are ``[row][col]`` grids."""
+    world = Gridworld(interpretation="in")
+    world_enter = Gridworld(interpretation="enter")
+    mdp = world.to_mdp(config.gamma)
+    mdp_enter = world_enter.to_mdp(config.gamma)
+
+    uniform = uniform_policy(mdp)
+    up = policy_from_probabilities(mdp, config.up_probabilities)
+    v_uniform = policy_evaluation(mdp, uniform)
+    v_up = policy_evaluation(mdp, up)
+
+    greedy_on_uniform = policy_from_mask(greedy_policy(mdp, v_uniform))
+    policies = {
+        "uniform": ("uniform random, 1/4 each", uniform),
+        "up": ("up-biased: north 0.7, others 0.1", up),
+        "north": ("always north", deterministic_policy(mdp, np.zeros(world.n_states, int))),
+        "toward_a": ("hand-designed: walk to A, jump", toward_a_policy(world, mdp)),
+        "greedy_uniform": ("greedy on the uniform values", greedy_on_uniform),
+    }
+    comparison = {}
+    for key, (label, pi) in policies.items():
+        v = policy_evaluation(mdp, pi)
+        comparison[key] = {
+            "label": label,
+            "values": world.grid(v),
+            "mean": float(v.mean()),
+            "min": float(v.min()),
+            "max": float(v.max()),
+            "states_above_uniform": int(np.sum(v > v_uniform + 1e-9)),
+            "recursion_residual": float(np.max(np.abs(bellman_expectation(mdp, pi, v) - v))),
+        }
+
+    iterative = iterative_policy_evaluation(mdp, uniform, tol=1e-10)
+    sweep = {}
+    for g in config.gammas:
+        m = world.to_mdp(g)
+        sweep[f"{g:g}"] = {
+            "gamma": g,
+            "v_uniform": world.grid(policy_evaluation(m, uniform_policy(m))),
+            "v_up": world.grid(
+                policy_evaluation(m, policy_from_probabilities(m, config.up_probabilities))
+            ),
+        }
+
+    return {
+        "gamma": config.gamma,
+        "v_uniform": world.grid(v_uniform),
+        "v_up": world.grid(v_up),
+        "v_uniform_enter": world.grid(policy_evaluation(mdp_enter, uniform_policy(mdp_enter))),
+        "v_up_enter": world.grid(
+            policy_evaluation(
+                mdp_enter, policy_from_probabilities(mdp_enter, config.up_probabilities)
+            )
+        ),
+        "up_probabilities": dict(config.up_probabilities),
+        "recursion_check": {
+            "uniform": recursion_terms(world, mdp, uniform, v_uniform, config.check_cell),
+            "up": recursion_terms(world, mdp, up, v_up, config.check_cell),
+            "uniform_at_a": recursion_terms(world, mdp, uniform, v_uniform, world.a),
+            "max_residual_uniform": float(
+                np.max(np.abs(bellman_expectation(mdp, uniform, v_uniform) - v_uniform))
+            ),
+            "max_residual_up": float(np.max(np.abs(bellman_expectation(mdp, up, v_up) - v_up))),
+        },
+        "iterative_check": {
+            "sweeps": iterative.iterations,
+            "max_difference": float(np.max(np.abs(iterative.values - v_uniform))),
+            "tol": 1e-10,
+        },
+        "policy_comparison": comparison,
+        "gamma_sweep": sweep,
+    }

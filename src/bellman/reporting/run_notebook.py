@@ -1,0 +1,125 @@
+"""Execute one notebook headlessly with the project's kernel and save its artefacts.
+
+Usage::
+
+    python -m bellman.reporting.run_notebook notebooks/q3_policy_evaluation.ipynb
+
+writes, each atomically (temporary file, then rename):
+
+- ``build/notebooks/<stem>.ipynb`` -- the executed copy (the source is never rewritten);
+- ``build/notebooks/<stem>.html`` -- the same, for reading without Jupyter;
+- ``build/deps/<stem>.d`` -- a make rule listing the ``src/bellman`` modules the notebook
+  imported, so that editing one of them re-executes exactly the notebooks that use it.
+
+A failing cell stops with exit status 1 and a message naming the notebook and the cell.
+Timing metadata is not recorded, so an executed notebook carries no clock readings.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from bellman import paths
+from bellman.reporting.io import atomic_write_text
+
+# Appended as a last cell, run, read and removed: which bellman modules did the notebook use?
+_PROBE = """\
+import json as _json, sys as _sys
+print("__BELLMAN_PROBE__" + _json.dumps({
+    "prefix": _sys.prefix,
+    "modules": sorted({m.__file__ for n, m in list(_sys.modules.items())
+                       if (n == "bellman" or n.startswith("bellman."))
+                       and getattr(m, "__file__", None)}),
+}))
+"""
+
+
+def _relative(path: str) -> str | None:
+    p = Path(path).resolve()
+    try:
+        return p.relative_to(paths.ROOT).as_posix()
+    except ValueError:
+        return None
+
+
+def execute(source: Path, timeout: int = 1800) -> int:
+    """Execute ``source``; return 0 on success, 1 when a cell fails (after printing why)."""
+    import nbformat
+    from nbclient import NotebookClient
+    from nbclient.exceptions import CellExecutionError
+    from nbconvert import HTMLExporter
+
+    source = Path(source).resolve()
+    stem = source.stem
+    nb = nbformat.read(source, as_version=4)
+    client = NotebookClient(
+        nb,
+        timeout=timeout,
+        kernel_name="python3",
+        resources={"metadata": {"path": str(source.parent)}},
+        record_timing=False,
+        allow_errors=False,
+    )
+    probe_cell = nbformat.v4.new_code_cell(_PROBE)
+    with client.setup_kernel():
+        for index, cell in enumerate(nb.cells):
+            try:
+                client.execute_cell(cell, index)
+            except CellExecutionError as err:
+                first_line = next((ln for ln in cell.source.splitlines() if ln.strip()), "")
+                print(
+                    f"\nERROR: notebook {source.relative_to(paths.ROOT)} failed in cell "
+                    f"{index + 1} of {len(nb.cells)} (first line: {first_line!r}):\n{err}",
+                    file=sys.stderr,
+                )
+                return 1
+        nb.cells.append(probe_cell)
+        client.execute_cell(probe_cell, len(nb.cells) - 1)
+    nb.cells.pop()
+    text = "".join(o.get("text", "") for o in probe_cell.outputs if o.get("name") == "stdout")
+    probe = json.loads(text.split("__BELLMAN_PROBE__", 1)[1])
+    venv = (paths.ROOT / ".venv").resolve()
+    if Path(probe["prefix"]).resolve() != venv:
+        print(
+            f"ERROR: the kernel ran in {probe['prefix']}, not in the project's venv {venv}: "
+            "a user-level 'python3' kernelspec shadows it (see `jupyter kernelspec list`)",
+            file=sys.stderr,
+        )
+        return 1
+    modules = sorted(m for m in (_relative(f) for f in probe["modules"]) if m)
+    if not (paths.FRAGMENTS / f"{stem}.json").is_file():
+        print(
+            f"ERROR: notebook {stem}.ipynb ran but saved no fragment: it must end with "
+            f"bellman.reporting.results.save_fragment({stem!r}, ...)",
+            file=sys.stderr,
+        )
+        return 1
+
+    out_dir = paths.BUILD / "notebooks"
+    executed = out_dir / f"{stem}.ipynb"
+    # Kernel-specific metadata (version strings) is kept; execution counts are deterministic.
+    atomic_write_text(out_dir / f"{stem}.html", HTMLExporter().from_notebook_node(nb)[0])
+    deps = f"build/notebooks/{stem}.ipynb: {' '.join(modules)}\n"
+    atomic_write_text(paths.BUILD / "deps" / f"{stem}.d", deps)
+    # Written last: its existence is what make takes as "this notebook is up to date".
+    atomic_write_text(executed, nbformat.writes(nb) + "\n")
+    executed.touch()
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command-line entry point."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("notebook", type=Path)
+    parser.add_argument("--timeout", type=int, default=1800, help="seconds per cell")
+    args = parser.parse_args(argv)
+    if not args.notebook.is_file():
+        parser.error(f"no such notebook: {args.notebook}")
+    return execute(args.notebook, args.timeout)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
