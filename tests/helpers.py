@@ -1,0 +1,55 @@
+"""Independent reference implementations used by the tests (plain loops, no vectorization)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from bellman.mdp import FiniteMDP
+
+
+def reward_array(mdp: FiniteMDP) -> np.ndarray:
+    """``R[s, a, s']`` even when the MDP stores ``R[s, a]``."""
+    if mdp.R.ndim == 3:
+        return np.asarray(mdp.R)
+    return np.repeat(np.asarray(mdp.R)[:, :, None], mdp.n_states, axis=2)
+
+
+def recursion_rhs_loops(mdp: FiniteMDP, pi: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """``sum_a pi(a|s) sum_s' P(s'|s,a) [R_a(s,s') + gamma v(s')]`` by explicit loops (Q1)."""
+    P = np.asarray(mdp.P)
+    R = reward_array(mdp)
+    out = np.zeros(mdp.n_states)
+    for s in range(mdp.n_states):
+        total = 0.0
+        for a in range(mdp.n_actions):
+            inner = 0.0
+            for s2 in range(mdp.n_states):
+                inner += P[s, a, s2] * (R[s, a, s2] + mdp.gamma * v[s2])
+            total += pi[s, a] * inner
+        out[s] = total
+    return out
+
+
+def monte_carlo_returns(
+    mdp: FiniteMDP, pi: np.ndarray, start: int, n_episodes: int, horizon: int, rng
+) -> np.ndarray:
+    """Discounted returns of ``n_episodes`` rollouts from ``start``, truncated at ``horizon``.
+
+    Sampled step by step from ``P`` and ``pi`` (vectorized over episodes only).
+    """
+    P = np.asarray(mdp.P)
+    R = reward_array(mdp)
+    states = np.full(n_episodes, start)
+    returns = np.zeros(n_episodes)
+    discount = 1.0
+    cum_pi = np.cumsum(pi, axis=1)
+    cum_P = np.cumsum(P, axis=2)
+    for _ in range(horizon):
+        u = rng.random(n_episodes)
+        actions = np.minimum((u[:, None] > cum_pi[states]).sum(axis=1), mdp.n_actions - 1)
+        u = rng.random(n_episodes)
+        nxt = np.minimum((u[:, None] > cum_P[states, actions]).sum(axis=1), mdp.n_states - 1)
+        returns += discount * R[states, actions, nxt]
+        discount *= mdp.gamma
+        states = nxt
+    return returns
