@@ -271,11 +271,16 @@ def greedy_policy(mdp: FiniteMDP, v: Any, atol: float = TIE_ATOL) -> np.ndarray:
     return greedy_mask(q_from_v(mdp, v), atol)
 
 
-def greedy_mask(q: Any, atol: float = TIE_ATOL) -> np.ndarray:
-    """The maximizing actions of an ``(..., A)`` array of action values, ties within ``atol``."""
+def greedy_mask(q: Any, atol: float = TIE_ATOL, slack: float = 0.0) -> np.ndarray:
+    """The maximizing actions of an ``(..., A)`` array of action values, ties kept.
+
+    ``mask[..., a] = q[..., a] >= best - max(atol * max(1, |best|), slack)``: ``atol`` is the
+    relative floating-point tie tolerance, ``slack`` an absolute one for values that are only
+    known to within an error (value iteration passes ``2 gamma tol``).
+    """
     q = np.asarray(q, dtype=float)
     best = q.max(axis=-1, keepdims=True)
-    return q >= best - atol * np.maximum(1.0, np.abs(best))
+    return q >= best - np.maximum(atol * np.maximum(1.0, np.abs(best)), slack)
 
 
 def greedy_action(mask: Any) -> np.ndarray:
@@ -329,13 +334,25 @@ def value_iteration(
     -------
     PlanningResult
         Values, their action values and greedy actions (ties kept), iterations, residuals.
+        The returned ``q`` is within ``gamma * tol`` of ``q*``, so the mask keeps every action
+        within ``2 gamma tol`` of the best (and :data:`TIE_ATOL`): every optimal action is in
+        it, whatever ``tol``.
 
     Raises
     ------
+    ValueError
+        If ``tol`` or ``max_iter`` is not positive, or ``gamma = 1`` on a continuing MDP (no
+        terminal states), where ``v*`` need not exist and no stopping rule can be derived.
     ConvergenceError
         If the stopping rule is not met within ``max_iter`` sweeps (with the count and residual).
     """
     tol, max_iter = _check_tolerance(tol, max_iter)
+    if mdp.gamma >= 1.0 and mdp.terminal is None:
+        raise ValueError(
+            "value_iteration needs gamma < 1 on a continuing MDP (the Q5 bound and the stopping "
+            f"rule need a contraction), got gamma = {mdp.gamma}; mark terminal states for "
+            "an episodic task"
+        )
     v = np.zeros(mdp.n_states) if v0 is None else _check_values(mdp, v0, "v0").copy()
     threshold = _stopping_threshold(mdp.gamma, tol)
     history = [v] if record_history else None
@@ -352,7 +369,7 @@ def value_iteration(
             return PlanningResult(
                 v,
                 q,
-                greedy_mask(q),
+                greedy_mask(q, slack=2.0 * mdp.gamma * tol),
                 len(residuals),
                 np.asarray(residuals),
                 True,
