@@ -30,22 +30,23 @@ def to_jsonable(obj: Any) -> Any:
     return obj
 
 
-def atomic_write_text(path: Path, text: str) -> None:
+def atomic_write_text(path: Path, text: str) -> bool:
     """Write ``text`` to ``path`` through a temporary file and a rename.
 
     A crash or interruption leaves either the old file or the new one, never half of one.
     The file is rewritten only when its content changes, so ``make`` sees no change where
-    there is none.
+    there is none. Returns whether the file was (re)written.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     if path.exists() and path.read_text(encoding="utf-8") == text:
-        return
+        return False
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as handle:
             handle.write(text)
         os.replace(tmp, path)
+        return True
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
@@ -57,6 +58,6 @@ def dumps_json(data: Any) -> str:
     return json.dumps(to_jsonable(data), indent=2, sort_keys=True, allow_nan=False) + "\n"
 
 
-def atomic_write_json(path: Path, data: Any) -> None:
-    """Write ``data`` as deterministic JSON, atomically."""
-    atomic_write_text(path, dumps_json(data))
+def atomic_write_json(path: Path, data: Any) -> bool:
+    """Write ``data`` as deterministic JSON, atomically; return whether the file changed."""
+    return atomic_write_text(path, dumps_json(data))
