@@ -71,7 +71,7 @@ def plot_value_grid(
                     color="navy",
                 )
             if show_values and not small:
-                offset = 0.22 if policy is not None else 0.0
+                offset = 0.3 if policy is not None else 0.0
                 ax.text(
                     c,
                     r + offset,
@@ -82,18 +82,23 @@ def plot_value_grid(
                 )
     if policy is not None:
         mask = np.asarray(policy, dtype=bool).reshape(n * n, len(MOVES))
+        # Filled heads sized in points (legible once the figure is scaled into the report);
+        # length in cell units, from the cell's centre (raised above the value when shown).
+        head = max(4.0, 9.0 * 5.0 / n)
+        length = 0.3 if show_values else 0.4
         for s in range(n * n):
             r, c = divmod(s, n)
             for a, (dr, dc) in enumerate(MOVES):
                 if mask[s, a]:
-                    y0 = r - (0.08 if show_values else 0.0)
+                    y0 = r - (0.12 if show_values else 0.0)
                     ax.annotate(
                         "",
-                        xy=(c + 0.3 * dc, y0 + 0.3 * dr),
+                        xy=(c + length * dc, y0 + length * dr),
                         xytext=(c, y0),
                         arrowprops={
-                            "arrowstyle": "->",
-                            "lw": 0.9,
+                            "arrowstyle": "-|>",
+                            "mutation_scale": head,
+                            "lw": 1.1,
                             "color": "black",
                             "shrinkA": 0,
                             "shrinkB": 0,
@@ -107,18 +112,28 @@ def plot_value_grid(
 
 
 def plot_trajectory(
-    ax: Axes, cells: Sequence[Sequence[int]], *, color: str = "tab:blue", label: str | None = None
+    ax: Axes,
+    cells: Sequence[Sequence[int]],
+    *,
+    color: str = "tab:blue",
+    label: str | None = None,
+    jumps: Sequence[bool] | None = None,
 ) -> Axes:
     """Overlay a trajectory ``[[r, c], ...]`` on a grid drawn by :func:`plot_value_grid`.
 
-    Jumps (A -> A', B -> B') are drawn dashed; ordinary moves solid.
+    Jumps (A -> A', B -> B') are drawn dashed; ordinary moves solid. Without ``jumps`` a step
+    counts as a jump when it is not between neighbouring cells; pass ``jumps`` (one flag per
+    step, e.g. ``reward > 0``) where a jump can land next door (the alternate reading: moving
+    from (1, 3) into B lands in B' = (2, 3)).
     """
     pts = np.asarray(cells, dtype=float)
     if pts.ndim != 2 or pts.shape[1] != 2:
         raise ValueError(f"cells must be a list of [row, col] pairs, got shape {pts.shape}")
+    if jumps is not None and len(jumps) != len(pts) - 1:
+        raise ValueError(f"jumps must have one flag per step ({len(pts) - 1}), got {len(jumps)}")
     ax.plot(pts[0, 1], pts[0, 0], "o", color=color, markersize=6, label=label)
-    for (r0, c0), (r1, c1) in zip(pts[:-1], pts[1:], strict=True):
-        jump = abs(r1 - r0) + abs(c1 - c0) > 1
+    for k, ((r0, c0), (r1, c1)) in enumerate(zip(pts[:-1], pts[1:], strict=True)):
+        jump = bool(jumps[k]) if jumps is not None else abs(r1 - r0) + abs(c1 - c0) > 1
         ax.annotate(
             "",
             xy=(c1, r1),
@@ -134,3 +149,35 @@ def plot_trajectory(
             },
         )
     return ax
+
+
+def trajectory_waypoints(
+    world: Gridworld, cells: Sequence[Sequence[int]], rewards: Sequence[float]
+) -> tuple[list[tuple[int, int]], list[bool]]:
+    """Points and jump flags that draw a trajectory faithfully for either reading.
+
+    Main reading: the step out of A (B) is the jump to A' (B'). Alternate reading: the move
+    INTO A lands in A'; it is drawn as the move to A (solid) followed by the jump A -> A'
+    (dashed), so the rewarded cell is visible. Feed the result to :func:`plot_trajectory`.
+    """
+    if len(rewards) != len(cells) - 1:
+        raise ValueError(f"need one reward per step ({len(cells) - 1}), got {len(rewards)}")
+    special = {
+        (tuple(world.a_prime), float(world.reward_a)): tuple(world.a),
+        (tuple(world.b_prime), float(world.reward_b)): tuple(world.b),
+    }
+    points = [tuple(int(x) for x in cells[0])]
+    jumps: list[bool] = []
+    for nxt, reward in zip(cells[1:], rewards, strict=True):
+        nxt = tuple(int(x) for x in nxt)
+        via = special.get((nxt, float(reward)))
+        if via is None:
+            points.append(nxt)
+            jumps.append(False)
+        elif world.interpretation == "enter":
+            points += [via, nxt]
+            jumps += [False, True]
+        else:
+            points.append(nxt)
+            jumps.append(True)
+    return points, jumps
