@@ -1,0 +1,171 @@
+"""Discretizing CartPole-v1's observations into the states of a Q-table.
+
+CartPole-v1 (gymnasium's ``envs/classic_control/cartpole.py``) observes four real numbers:
+
+=====  ======================  ================================  ==========================
+index  variable                observation space                 episode ends (termination)
+=====  ======================  ================================  ==========================
+0      cart position x         [-4.8, 4.8]                       abs(x) > 2.4
+1      cart velocity x_dot     unbounded                         --
+2      pole angle theta (rad)  [-0.418, 0.418] (24 degrees)      abs(theta) > 0.2095 (12 deg)
+3      pole angular velocity   unbounded                         --
+=====  ======================  ================================  ==========================
+
+A :class:`CartPoleDiscretizer` cuts each variable ``i`` into ``bins[i]`` equal intervals
+between ``low[i]`` and ``high[i]``; a variable with ``bins[i] = 1`` is not binned (it does not
+enter the state). Values beyond the bounds fall into the end bins, which is how the two
+unbounded velocities are clipped: the first and last bins of a variable reach to minus and
+plus infinity. The state is the row-major (C order) index of the tuple of bin indices, so
+there are ``prod(bins)`` states.
+
+A value exactly on an interior edge belongs to the bin above it (bin ``j`` of variable ``i``
+is ``edges[i][j-1] <= x < edges[i][j]``).
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+#: The four observation variables of CartPole-v1, in the order of the observation vector.
+VARIABLES = ("cart_position", "cart_velocity", "pole_angle", "pole_angular_velocity")
+#: Where CartPole-v1 terminates an episode: abs(x) > 2.4 or abs(theta) > 12 degrees.
+X_THRESHOLD = 2.4
+THETA_THRESHOLD = 12 * 2 * math.pi / 360
+
+
+@dataclass(frozen=True)
+class CartPoleDiscretizer:
+    """Uniform bins on chosen CartPole variables; ``discretizer(obs)`` gives state indices.
+
+    Parameters
+    ----------
+    bins
+        Four positive integers, the number of bins of (x, x_dot, theta, theta_dot); 1 leaves
+        a variable out of the state.
+    low, high
+        Four numbers each: the interval cut into equal bins. Ignored (but still required to be
+        numbers) for a variable with one bin; ``low < high`` and finite otherwise.
+
+    Raises
+    ------
+    ValueError
+        On a bad configuration (wrong length, a non-positive or non-integer bin count, bounds
+        that are not finite or not increasing), naming the variable.
+
+    Examples
+    --------
+    >>> d = CartPoleDiscretizer(bins=(1, 1, 6, 12), low=(0, 0, -0.21, -0.87),
+    ...                         high=(0, 0, 0.21, 0.87))
+    >>> d.n_states
+    72
+    >>> d([0.0, 0.0, 0.0, 0.0])  # theta in bin 3 of 6, theta_dot in bin 6 of 12
+    42
+    """
+
+    bins: tuple[int, ...]
+    low: tuple[float, ...]
+    high: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        n = len(VARIABLES)
+        for name in ("bins", "low", "high"):
+            value = getattr(self, name)
+            if not isinstance(value, Sequence) or len(value) != n:
+                raise ValueError(
+                    f"{name} must be a sequence of {n} values (one per variable "
+                    f"{VARIABLES}), got {value!r}"
+                )
+        bins = []
+        for var, b in zip(VARIABLES, self.bins, strict=True):
+            if isinstance(b, bool) or not isinstance(b, (int, np.integer)) or b < 1:
+                raise ValueError(f"bins for {var} must be a positive integer, got {b!r}")
+            bins.append(int(b))
+        low, high = [float(x) for x in self.low], [float(x) for x in self.high]
+        for var, b, lo, hi in zip(VARIABLES, bins, low, high, strict=True):
+            if b > 1 and not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+                raise ValueError(
+                    f"{var} has {b} bins, so its bounds must be finite with "
+                    f"low < high, got low={lo!r}, high={hi!r}"
+                )
+        object.__setattr__(self, "bins", tuple(bins))
+        object.__setattr__(self, "low", tuple(low))
+        object.__setattr__(self, "high", tuple(high))
+        width = max(bins) - 1
+        table = np.full((n, max(width, 1)), np.nan)  # x >= NaN is False: padding never counts
+        for i, b in enumerate(bins):
+            table[i, : b - 1] = self.edges[i]
+        table.setflags(write=False)
+        strides = np.array([int(np.prod(bins[i + 1 :])) for i in range(n)], dtype=np.int64)
+        strides.setflags(write=False)
+        object.__setattr__(self, "_edge_table", table)
+        object.__setattr__(self, "_strides", strides)
+        # For one observation: (variable, its interior edges, its stride) of binned variables.
+        scalar_plan = tuple(
+            (i, self.edges[i].tolist(), int(strides[i])) for i in range(n) if bins[i] > 1
+        )
+        object.__setattr__(self, "_scalar_plan", scalar_plan)
+
+    @property
+    def edges(self) -> tuple[np.ndarray, ...]:
+        """Interior bin edges per variable (``bins[i] - 1`` of them; none for unbinned ones)."""
+        return tuple(
+            np.linspace(lo, hi, b + 1)[1:-1] if b > 1 else np.empty(0)
+            for b, lo, hi in zip(self.bins, self.low, self.high, strict=True)
+        )
+
+    @property
+    def n_states(self) -> int:
+        """Number of discrete states, ``prod(bins)``."""
+        return int(np.prod(self.bins))
+
+    @property
+    def binned(self) -> tuple[str, ...]:
+        """Names of the variables that enter the state (``bins > 1``)."""
+        return tuple(v for v, b in zip(VARIABLES, self.bins, strict=True) if b > 1)
+
+    def bin_indices(self, obs: Any) -> np.ndarray:
+        """Per-variable bin indices, shape ``(..., 4)``, of observations of shape ``(..., 4)``.
+
+        Raises
+        ------
+        ValueError
+            If the last axis is not of length 4 or an observation contains NaN.
+        """
+        obs = np.asarray(obs, dtype=float)
+        if obs.ndim < 1 or obs.shape[-1] != len(VARIABLES):
+            raise ValueError(f"observations must have shape (..., 4), got {obs.shape}")
+        if np.isnan(obs).any():
+            raise ValueError(f"observation contains NaN: {obs}")
+        return np.count_nonzero(obs[..., :, None] >= self._edge_table, axis=-1)  # type: ignore[attr-defined]
+
+    def __call__(self, obs: Any) -> Any:
+        """State index (``int`` for one observation, an array for a batch ``(..., 4)``)."""
+        obs = np.asarray(obs, dtype=float)
+        if obs.shape == (len(VARIABLES),):
+            # One observation (the single-agent driver's hot path): the same count of edges
+            # below the value, by bisection in plain Python.
+            values = obs.tolist()
+            if any(v != v for v in values):
+                raise ValueError(f"observation contains NaN: {obs}")
+            state = 0
+            for i, edges, stride in self._scalar_plan:  # type: ignore[attr-defined]
+                state += bisect.bisect_right(edges, values[i]) * stride
+            return state
+        return self.bin_indices(obs) @ self._strides  # type: ignore[attr-defined]
+
+    def to_dict(self) -> dict[str, Any]:
+        """The configuration, for results.json."""
+        return {
+            "variables": list(VARIABLES),
+            "bins": list(self.bins),
+            "low": list(self.low),
+            "high": list(self.high),
+            "binned": list(self.binned),
+            "n_states": self.n_states,
+        }

@@ -1,0 +1,161 @@
+"""Q7(i): Q-learning on the chain of part 7 converges to q* from value iteration on its model.
+
+:func:`run` trains one tabular Q-learning agent on :class:`bellman.envs.chain.ChainEnv` with
+an epsilon-greedy behaviour policy, records the sup-norm error ``||Q - q*||_inf`` over the
+five real states after every episode, and repeats the run without exploration (epsilon = 0)
+as the contrast. ``q*`` comes from :func:`bellman.planning.value_iteration` on
+:func:`bellman.envs.chain.chain_mdp`, the same chain written as a finite MDP.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from tqdm.auto import tqdm
+
+from bellman.envs.chain import ACTION_NAMES, ChainEnv, chain_mdp, state_names
+from bellman.learning.q_learning import epsilon_greedy, q_learning_update
+from bellman.learning.schedules import Constant, InverseTimeDecay, Schedule
+from bellman.planning import value_iteration
+
+#: Second word of the agent's seed, so the agent's and the environment's streams differ.
+AGENT_STREAM = 7_4771
+
+
+@dataclass(frozen=True)
+class ChainConfig:
+    """The chain Q-learning study (recorded in results.json)."""
+
+    n_states: int = 5
+    """Real states A .. E (the absorbing end state is added)."""
+    left_reward: float = 1.0
+    """Reward for leaving on the left (left from A)."""
+    right_reward: float = 10.0
+    """Reward for leaving on the right (right from E)."""
+    gamma: float = 0.9
+    """Discount factor (spec.md)."""
+    n_episodes: int = 2000
+    """Training episodes."""
+    max_steps: int = 100
+    """Time limit per episode (a truncation: the target bootstraps through it)."""
+    alpha: Schedule = field(
+        default_factory=lambda: InverseTimeDecay(start=1.0, scale=20.0, power=0.8)
+    )
+    """Step size per episode; 1/(1 + t/20)^0.8 meets sum alpha = inf, sum alpha^2 < inf."""
+    epsilon: Schedule = field(default_factory=lambda: Constant(0.5))
+    """Exploration rate of the behaviour policy (constant, so every pair keeps being tried)."""
+    seed: int = 0
+    """Seeds the environment (``reset(seed=...)``) and the agent's generator."""
+
+    def __post_init__(self) -> None:
+        for what in ("n_episodes", "max_steps"):
+            v = getattr(self, what)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise ValueError(f"{what} must be a positive integer, got {v!r}")
+        if not 0.0 <= float(self.gamma) < 1.0:
+            raise ValueError(f"gamma must lie in [0, 1), got {self.gamma}")
+
+    def to_dict(self) -> dict[str, Any]:
+        """The configuration as plain data."""
+        return {
+            "n_states": self.n_states,
+            "left_reward": self.left_reward,
+            "right_reward": self.right_reward,
+            "gamma": self.gamma,
+            "n_episodes": self.n_episodes,
+            "max_steps": self.max_steps,
+            "alpha": self.alpha.to_dict(),
+            "alpha_formula": self.alpha.describe(),
+            "epsilon": self.epsilon.to_dict(),
+            "epsilon_formula": self.epsilon.describe(),
+            "seed": self.seed,
+            "q_init": 0.0,
+        }
+
+
+@dataclass(frozen=True)
+class ChainRun:
+    """One Q-learning run on the chain."""
+
+    q: np.ndarray
+    """``(n, 2)`` learned action values of the real states (left, right)."""
+    errors: np.ndarray
+    """``errors[k]`` = ``||Q - q*||_inf`` after episode k + 1 (real states only)."""
+    visits: np.ndarray
+    """``(n, 2)`` number of updates of each pair."""
+    steps: int
+    """Environment steps taken."""
+
+
+@dataclass(frozen=True)
+class ChainResult:
+    """q* and the two Q-learning runs (with and without exploration)."""
+
+    config: ChainConfig
+    q_star: np.ndarray
+    v_star: np.ndarray
+    vi_iterations: int
+    explore: ChainRun
+    greedy: ChainRun
+
+    def to_dict(self) -> dict[str, Any]:
+        """The spec.md keys ``chain.*`` and a few more."""
+        return {
+            "q_star": self.q_star,
+            "v_star": self.v_star,
+            "q_learned": self.explore.q,
+            "q_error_per_episode": self.explore.errors,
+            "q_error_final": float(self.explore.errors[-1]),
+            "visits": self.explore.visits,
+            "steps": self.explore.steps,
+            "q_learned_no_exploration": self.greedy.q,
+            "q_error_per_episode_no_exploration": self.greedy.errors,
+            "q_error_final_no_exploration": float(self.greedy.errors[-1]),
+            "visits_no_exploration": self.greedy.visits,
+            "vi_iterations": self.vi_iterations,
+            "states": list(state_names(self.config.n_states)[:-1]),
+            "actions": list(ACTION_NAMES),
+            "config": self.config.to_dict(),
+        }
+
+
+def train(config: ChainConfig, q_star: np.ndarray, epsilon: Schedule) -> ChainRun:
+    """Q-learning on the chain from Q = 0, recording ``||Q - q*||_inf`` after every episode."""
+    n = config.n_states
+    env = ChainEnv(n, config.left_reward, config.right_reward, max_steps=config.max_steps)
+    rng = np.random.default_rng([config.seed, AGENT_STREAM])
+    q = np.zeros((n + 1, 2))  # row n is the absorbing end state, never updated (value 0)
+    visits = np.zeros((n, 2), dtype=np.int64)
+    errors = np.empty(config.n_episodes)
+    steps = 0
+    for episode in range(config.n_episodes):
+        alpha, eps = config.alpha(episode), epsilon(episode)
+        state, _ = env.reset(seed=config.seed if episode == 0 else None)
+        while True:
+            action = epsilon_greedy(q[state], eps, rng)
+            next_state, reward, terminated, truncated, _ = env.step(action)
+            q_learning_update(
+                q, state, action, reward, next_state, terminated, alpha, config.gamma, out=q
+            )
+            visits[state, action] += 1
+            steps += 1
+            state = next_state
+            if terminated or truncated:
+                break
+        errors[episode] = np.max(np.abs(q[:n] - q_star))
+    return ChainRun(q[:n].copy(), errors, visits, steps)
+
+
+def run(config: ChainConfig, progress: bool = True) -> ChainResult:
+    """q* by value iteration on the model, then Q-learning with and without exploration."""
+    mdp = chain_mdp(config.n_states, config.left_reward, config.right_reward, config.gamma)
+    vi = value_iteration(mdp, tol=1e-12)
+    q_star = vi.q[: config.n_states]
+    runs = []
+    for eps in tqdm(
+        [config.epsilon, Constant(0.0)], desc="chain", disable=not progress or None, leave=False
+    ):
+        runs.append(train(config, q_star, eps))
+    return ChainResult(config, q_star, vi.values[: config.n_states], vi.iterations, *runs)

@@ -1,0 +1,1 @@
+"""Model-free learning: tabular Q-learning (:mod:`.q_learning`) and step-size schedules."""

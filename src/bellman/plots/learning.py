@@ -1,0 +1,234 @@
+"""Learning curves of Q7: the chain's error, CartPole's frames per episode over seeds.
+
+Every function draws onto a given matplotlib ``Axes`` from arrays and computes nothing that
+the report quotes; the numbers come from results.json.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from matplotlib.axes import Axes
+
+
+def _ragged(curves: Sequence[Any]) -> np.ndarray:
+    """Stack curves of unequal length into a float array padded with NaN."""
+    n = max(len(c) for c in curves)
+    out = np.full((len(curves), n), np.nan)
+    for i, c in enumerate(curves):
+        out[i, : len(c)] = np.asarray(c, dtype=float)
+    return out
+
+
+def plot_q_error(
+    ax: Axes,
+    errors: Any,
+    *,
+    label: str | None = None,
+    color: str = "tab:blue",
+    floor: float = 1e-12,
+) -> Axes:
+    """``||Q_k - q*||_inf`` against episode ``k`` (1-based) on a log scale.
+
+    Values below ``floor`` (round-off once converged) are not drawn.
+    """
+    e = np.asarray(errors, dtype=float)
+    if e.ndim != 1 or e.size == 0 or not np.all(np.isfinite(e)):
+        raise ValueError(f"errors must be a non-empty 1-D array of finite numbers, got {e.shape}")
+    k = np.arange(1, e.size + 1)
+    shown = e > floor
+    ax.semilogy(k[shown], e[shown], "-", color=color, lw=1.4, label=label)
+    ax.set_xlabel("episode")
+    ax.set_ylabel(r"$\|Q - q^*\|_\infty$")
+    ax.grid(True, which="major", alpha=0.3)
+    return ax
+
+
+def plot_q_bars(
+    ax: Axes,
+    q_star: Any,
+    q_learned: Any,
+    states: Sequence[str],
+    actions: Sequence[str],
+    *,
+    extra: Any = None,
+    extra_label: str = "",
+) -> Axes:
+    """Grouped bars of ``q*`` (outlined) and learned ``Q`` (filled) per state and action."""
+    qs, ql = np.asarray(q_star, dtype=float), np.asarray(q_learned, dtype=float)
+    if qs.shape != ql.shape or qs.shape != (len(states), len(actions)):
+        raise ValueError(
+            f"q_star and q_learned must both be {(len(states), len(actions))}, got "
+            f"{qs.shape} and {ql.shape}"
+        )
+    n_s, n_a = qs.shape
+    n_series = 2 if extra is None else 3
+    width = 0.8 / (n_a * n_series)
+    colors = ["tab:orange", "tab:blue"]
+    x = np.arange(n_s)
+    for a in range(n_a):
+        base = x - 0.4 + a * n_series * width + width / 2
+        ax.bar(
+            base,
+            qs[:, a],
+            width,
+            facecolor="none",
+            edgecolor=colors[a],
+            lw=1.2,
+            label=f"$q^*$({actions[a]})",
+        )
+        ax.bar(
+            base + width, ql[:, a], width, color=colors[a], alpha=0.8, label=f"$Q$({actions[a]})"
+        )
+        if extra is not None:
+            ex = np.asarray(extra, dtype=float)
+            ax.bar(
+                base + 2 * width,
+                ex[:, a],
+                width,
+                color=colors[a],
+                alpha=0.35,
+                hatch="//",
+                label=f"{extra_label} ({actions[a]})",
+            )
+    ax.set_xticks(x, list(states))
+    ax.set_ylabel("action value")
+    ax.grid(True, axis="y", alpha=0.3)
+    return ax
+
+
+def rolling_mean(x: Any, window: int) -> np.ndarray:
+    """Trailing mean over ``window`` points (fewer at the start): ``mean(x[max(0, k-w+1):k+1])``."""
+    x = np.asarray(x, dtype=float)
+    c = np.cumsum(np.insert(x, 0, 0.0))
+    k = np.arange(1, x.size + 1)
+    lo = np.maximum(0, k - window)
+    return (c[k] - c[lo]) / (k - lo)
+
+
+def plot_frames(
+    ax: Axes,
+    frames: Sequence[Any],
+    *,
+    color: str = "tab:blue",
+    label: str = "",
+    window: int = 100,
+    threshold: float | None = 200.0,
+    solved: float | None = 475.0,
+    seed_alpha: float = 0.12,
+) -> Axes:
+    """Frames per training episode over seeds: every seed faint, median, IQR band, rolling mean.
+
+    Parameters
+    ----------
+    ax
+        Axes to draw on.
+    frames
+        One sequence of frames per seed (runs that stopped early are padded; statistics at an
+        episode use the seeds that reached it).
+    color, label
+        Presentation of this configuration.
+    window
+        Width of the trailing mean of the median curve (CartPole-v1's solved window).
+    threshold
+        The assignment's bar (200 frames), drawn as a dashed line; None to omit.
+    solved
+        CartPole-v1's solved bar (475, mean over ``window`` episodes), dotted; None to omit.
+    seed_alpha
+        Opacity of the individual seeds.
+    """
+    f = _ragged(frames)
+    k = np.arange(1, f.shape[1] + 1)
+    for row in f:
+        ax.plot(k, row, "-", color=color, lw=0.5, alpha=seed_alpha)
+    with np.errstate(all="ignore"):
+        import warnings
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            med = np.nanmedian(f, axis=0)
+            q1, q3 = np.nanpercentile(f, 25, axis=0), np.nanpercentile(f, 75, axis=0)
+            mean = np.nanmean(f, axis=0)
+    ax.fill_between(k, q1, q3, color=color, alpha=0.25, lw=0, label=f"{label} interquartile")
+    ax.plot(k, med, "-", color=color, lw=1.4, label=f"{label} median")
+    ax.plot(
+        k,
+        rolling_mean(mean, window),
+        "--",
+        color=color,
+        lw=1.2,
+        label=f"{label} mean, trailing {window}-episode average",
+    )
+    if threshold is not None:
+        ax.axhline(threshold, color="black", ls="--", lw=0.9)
+        ax.annotate(
+            f"{threshold:g} frames",
+            (k[-1], threshold),
+            xytext=(-4, 3),
+            textcoords="offset points",
+            ha="right",
+            va="bottom",
+            fontsize=7,
+        )
+    if solved is not None:
+        ax.axhline(solved, color="gray", ls=":", lw=0.9)
+    ax.set_xlabel("training episode")
+    ax.set_ylabel("frames per episode")
+    ax.set_xlim(1, k[-1])
+    ax.set_ylim(0, 520)
+    ax.grid(True, alpha=0.3)
+    return ax
+
+
+def plot_solve_distribution(
+    ax: Axes,
+    values: Sequence[Sequence[Any]],
+    labels: Sequence[str],
+    *,
+    budget: Sequence[int] | None = None,
+    xlabel: str = "episodes to solve",
+) -> Axes:
+    """One row of dots per configuration (one dot per seed) with its median marked.
+
+    ``None`` entries (not solved within the training budget) are drawn as crosses at the
+    budget of their row, given by ``budget``.
+    """
+    for i, (vals, _) in enumerate(zip(values, labels, strict=True)):
+        got = np.asarray([v for v in vals if v is not None], dtype=float)
+        n_fail = sum(v is None for v in vals)
+        y = i + np.linspace(-0.18, 0.18, max(len(vals), 1))[: got.size]
+        ax.plot(np.sort(got), y, "o", ms=3.5, color=f"C{i}", alpha=0.8)
+        if got.size:
+            ax.plot([np.median(got)] * 2, [i - 0.3, i + 0.3], "-", color="black", lw=1.5)
+        if n_fail and budget is not None:
+            ax.plot([budget[i]] * n_fail, i + np.linspace(-0.18, 0.18, n_fail), "x", color=f"C{i}")
+    ax.set_yticks(range(len(labels)), list(labels))
+    ax.invert_yaxis()
+    ax.set_xlabel(xlabel)
+    ax.grid(True, axis="x", alpha=0.3)
+    return ax
+
+
+def plot_eval(
+    ax: Axes,
+    eval_frames: Sequence[Any],
+    seeds: Sequence[int],
+    *,
+    color: str = "tab:blue",
+    threshold: float = 200.0,
+) -> Axes:
+    """Greedy evaluation frames per training seed: min, mean and max of its episodes."""
+    ev = np.asarray(eval_frames, dtype=float)
+    x = np.arange(len(seeds))
+    ax.vlines(x, ev.min(axis=1), ev.max(axis=1), color=color, lw=2, alpha=0.5)
+    ax.plot(x, ev.mean(axis=1), "o", color=color, ms=3.5, label="mean")
+    ax.plot(x, ev.min(axis=1), "v", color=color, ms=3.5, label="min")
+    ax.axhline(threshold, color="black", ls="--", lw=0.9)
+    ax.set_xticks(x, [str(s) for s in seeds], fontsize=7)
+    ax.set_xlabel("training seed")
+    ax.set_ylabel("greedy frames")
+    ax.set_ylim(0, 520)
+    ax.grid(True, axis="y", alpha=0.3)
+    return ax

@@ -1,0 +1,350 @@
+"""Q7: the chain's q* against Q-learning, CartPole's hyperparameters, evaluation and ablation."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from bellman.reporting.tex import escape, fmt, fmt_int, fmt_sci, macro, tabular
+
+_VAR_TEX = {
+    "cart_position": r"$x$",
+    "cart_velocity": r"$\dot x$",
+    "pole_angle": r"$\theta$",
+    "pole_angular_velocity": r"$\dot\theta$",
+}
+_SCHEDULE_NAMES = {
+    "constant": "constant",
+    "linear": "linear decay",
+    "exponential": "exponential decay",
+    "logarithmic": "logarithmic decay",
+    "inverse_time": "inverse-time decay",
+}
+
+
+def _num(x: float) -> str:
+    """A hyperparameter as short as it is exact enough (``0.5``, ``0.99``, ``25``)."""
+    x = float(x)
+    if x == int(x) and abs(x) < 1e6:
+        return fmt_int(x)
+    return f"{x:.6g}"
+
+
+def schedule_tex(spec: dict[str, Any]) -> str:
+    """A schedule from results.json as a LaTeX formula in the episode index ``t``."""
+    kind = spec["kind"]
+    if kind == "constant":
+        return f"${_num(spec['value'])}$"
+    if kind == "linear":
+        return (
+            rf"$\max\bigl({_num(spec['end'])},\ {_num(spec['start'])} + "
+            rf"({_num(spec['end'])} - {_num(spec['start'])})\,t/{_num(spec['steps'])}\bigr)$"
+        )
+    if kind == "exponential":
+        return (
+            rf"$\max({_num(spec['minimum'])},\ {_num(spec['start'])}\cdot "
+            rf"{_num(spec['rate'])}^{{t}})$"
+        )
+    if kind == "logarithmic":
+        return (
+            rf"$\max\bigl({_num(spec['minimum'])},\ \min\bigl({_num(spec['start'])},\ "
+            rf"1 - \log_{{10}}\tfrac{{t+1}}{{{_num(spec['ratio'])}}}\bigr)\bigr)$"
+        )
+    if kind == "inverse_time":
+        core = rf"{_num(spec['start'])}/(1 + t/{_num(spec['scale'])})^{{{_num(spec['power'])}}}"
+        if spec.get("minimum"):
+            core = rf"\max({_num(spec['minimum'])},\ {core})"
+        return f"${core}$"
+    raise ValueError(f"unknown schedule kind {kind!r}")
+
+
+def _bins_tex(disc: dict[str, Any]) -> str:
+    return r"$" + r"\times".join(str(b) for b in disc["bins"]) + r"$"
+
+
+def _bounds_tex(disc: dict[str, Any]) -> str:
+    parts = []
+    for var, b, lo, hi in zip(
+        disc["variables"], disc["bins"], disc["low"], disc["high"], strict=True
+    ):
+        if b > 1:
+            parts.append(f"{_VAR_TEX[var]}: $[{fmt(lo, 3)}, {fmt(hi, 3)}]$")
+    return "; ".join(parts)
+
+
+def _hyper_table(ours: dict[str, Any], peer: dict[str, Any]) -> str:
+    rows = []
+
+    def add(name: str, f: Any) -> None:
+        rows.append([name, f(ours), f(peer)])
+
+    add("variables binned", lambda h: ", ".join(_VAR_TEX[v] for v in h["discretizer"]["binned"]))
+    add(
+        r"bins ($x\times\dot x\times\theta\times\dot\theta$)", lambda h: _bins_tex(h["discretizer"])
+    )
+    add("states $|\\mathcal{S}|$", lambda h: f"${fmt_int(h['discretizer']['n_states'])}$")
+    add("binned intervals (ends open)", lambda h: _bounds_tex(h["discretizer"]))
+    add(r"discount $\gamma$", lambda h: f"${_num(h['gamma'])}$")
+    add(r"initial $Q_0(s,a)$", lambda h: f"${fmt(h['q_init'], 2)}$")
+    add(r"step size $\alpha_t$", lambda h: schedule_tex(h["alpha"]))
+    add(r"exploration $\varepsilon_t$", lambda h: schedule_tex(h["epsilon"]))
+    add(
+        "training episodes per seed",
+        lambda h: (
+            f"${fmt_int(h['n_episodes'])}$"
+            + (" (stop when solved)" if h["stop_when_solved"] else "")
+        ),
+    )
+    add(
+        "training seeds",
+        lambda h: f"${h['seeds'][0]}$--${h['seeds'][-1]}$ (${fmt_int(len(h['seeds']))}$)",
+    )
+    add("evaluation episodes per seed", lambda h: f"${fmt_int(h['eval_episodes'])}$")
+    add(
+        "evaluation reset seeds",
+        lambda h: (
+            f"${fmt_int(h['eval_seeds'][0])}$--${fmt_int(h['eval_seeds'][1])}$"
+            if h["eval_episodes"]
+            else "--"
+        ),
+    )
+    for r in rows:
+        r[1], r[2] = str(r[1]), str(r[2])
+    return tabular(
+        ["", "ours", "peer (re-implemented)"],
+        rows,
+        align="p{0.27\\linewidth}p{0.33\\linewidth}p{0.33\\linewidth}",
+    )
+
+
+def _summary_cells(summary: dict[str, Any], budget: int) -> list[str]:
+    n, k = summary["n_seeds"], summary["n_solved"]
+    if summary["all_solved"]:
+        return [
+            f"${fmt(summary['episodes_median'], 1)}$",
+            f"${fmt(summary['episodes_q1'], 1)}$--${fmt(summary['episodes_q3'], 1)}$",
+            f"${fmt_int(summary['episodes_best'])}$",
+            f"${fmt_int(summary['episodes_worst'])}$",
+            f"${fmt_int(round(summary['steps_median']))}$",
+            f"${k}/{n}$",
+        ]
+    return ["--", "--", "--", f"$>{fmt_int(budget)}$", "--", f"${k}/{n}$"]
+
+
+def _solve_header() -> list[str]:
+    return ["setup", "median", "IQR", "best", "worst", "median env.\\ steps", "solved"]
+
+
+def _compare_table(cp: dict[str, Any]) -> str:
+    rows = [
+        ["ours"] + _summary_cells(cp["summary"], cp["hyperparameters"]["n_episodes"]),
+        ["peer (re-implemented)"]
+        + _summary_cells(cp["peer"]["summary"], cp["peer"]["hyperparameters"]["n_episodes"]),
+    ]
+    return tabular(_solve_header(), rows, align="lrcrrrr")
+
+
+def _ablation_table(cp: dict[str, Any]) -> str:
+    rows = [
+        ["ours (reference)"] + _summary_cells(cp["summary"], cp["hyperparameters"]["n_episodes"])
+    ]
+    for key in cp["ablation_order"]:
+        ab = cp["ablation"][key]
+        rows.append(
+            [escape(ab["what"])]
+            + _summary_cells(ab["summary"], ab["hyperparameters"]["n_episodes"])
+        )
+    return tabular(
+        ["change from ours", "median", "IQR", "best", "worst", "median env.\\ steps", "solved"],
+        rows,
+        align="p{0.3\\linewidth}rcrrrr",
+    )
+
+
+def _eval_table(cp: dict[str, Any]) -> str:
+    rows = []
+    ev = np.asarray(cp["greedy_eval_frames"], dtype=float)
+    peer_eval = np.asarray(cp["peer"]["greedy_eval_frames"], dtype=float)
+    for i, seed in enumerate(cp["seeds"]):
+        k = cp["episodes_to_solve"][i]
+        steps = cp["env_steps_to_solve"][i]
+        pk = cp["peer"]["episodes_to_solve"][i]
+        row = [
+            f"${seed}$",
+            f"${fmt_int(k)}$" if k is not None else "--",
+            f"${fmt_int(steps)}$" if steps is not None else "--",
+            f"${fmt_int(ev[i].min())}$",
+            f"${fmt(ev[i].mean(), 1)}$",
+            f"${fmt_int(int((ev[i] >= 500).sum()))}$",
+            f"${fmt_int(pk)}$" if pk is not None else "--",
+        ]
+        if peer_eval.size:
+            row += [f"${fmt_int(peer_eval[i].min())}$", f"${fmt(peer_eval[i].mean(), 1)}$"]
+        rows.append(row)
+    header = [
+        "seed",
+        "episodes to solve",
+        "env.\\ steps",
+        "eval.\\ min",
+        "eval.\\ mean",
+        "eval.\\ at 500",
+        "peer: episodes",
+    ]
+    if peer_eval.size:
+        header += ["peer: eval.\\ min", "peer: eval.\\ mean"]
+    return tabular(header, rows, align="r" * len(header))
+
+
+def _chain_table(ch: dict[str, Any]) -> str:
+    qs, ql, q0 = (np.asarray(ch[k]) for k in ("q_star", "q_learned", "q_learned_no_exploration"))
+    rows = []
+    for i, s in enumerate(ch["states"]):
+        rows.append(
+            [s]
+            + [
+                f"${fmt(v, 4)}$"
+                for v in (qs[i, 0], qs[i, 1], ql[i, 0], ql[i, 1], q0[i, 0], q0[i, 1])
+            ]
+        )
+    header = [
+        "state",
+        r"$q^*(s,\mathrm{left})$",
+        r"$q^*(s,\mathrm{right})$",
+        r"$Q(s,\mathrm{left})$",
+        r"$Q(s,\mathrm{right})$",
+        r"$Q_{\varepsilon=0}(s,\mathrm{left})$",
+        r"$Q_{\varepsilon=0}(s,\mathrm{right})$",
+    ]
+    return tabular(header, rows, align="lrrrrrr")
+
+
+def _first_below(errors: list[float], level: float) -> int | None:
+    for k, e in enumerate(errors):
+        if e < level:
+            return k + 1
+    return None
+
+
+def render(results: dict[str, Any]) -> dict[str, str]:
+    """Render Q7's macros and tables from ``results['chain']`` and ``results['cartpole']``."""
+    out: dict[str, str] = {}
+    m: list[str] = []
+    ch = results["chain"]
+    cfg = ch["config"]
+    m += [
+        macro("QSevenChainGamma", fmt(cfg["gamma"], 2)),
+        macro("QSevenChainLeftReward", _num(cfg["left_reward"])),
+        macro("QSevenChainRightReward", _num(cfg["right_reward"])),
+        macro("QSevenChainEpisodes", fmt_int(cfg["n_episodes"])),
+        macro("QSevenChainMaxSteps", fmt_int(cfg["max_steps"])),
+        macro("QSevenChainSteps", fmt_int(ch["steps"])),
+        macro("QSevenChainAlpha", schedule_tex(cfg["alpha"])),
+        macro("QSevenChainEpsilon", schedule_tex(cfg["epsilon"])),
+        macro("QSevenChainSeed", str(cfg["seed"])),
+        macro("QSevenChainFinalError", fmt_sci(ch["q_error_final"], 1)),
+        macro("QSevenChainFinalErrorNoExplore", fmt(ch["q_error_final_no_exploration"], 2)),
+        macro("QSevenChainMinVisits", fmt_int(int(np.min(ch["visits"])))),
+        macro(
+            "QSevenChainUntriedNoExplore",
+            fmt_int(int(np.sum(np.asarray(ch["visits_no_exploration"]) == 0))),
+        ),
+        macro("QSevenChainVIIterations", fmt_int(ch["vi_iterations"])),
+    ]
+    for level, name in ((1e-2, "Two"), (1e-6, "Six")):
+        k = _first_below(ch["q_error_per_episode"], level)
+        m.append(macro(f"QSevenChainEpisodesToE{name}", fmt_int(k) if k else "--"))
+    out["q7_chain_q.tex"] = _chain_table(ch)
+
+    cp = results["cartpole"]
+    hp = cp["hyperparameters"]
+    s = cp["summary"]
+    peer = cp["peer"]
+    ps = peer["summary"]
+    disc = hp["discretizer"]
+    m += [
+        macro("QSevenSeeds", fmt_int(len(cp["seeds"]))),
+        macro("QSevenSeedFirst", str(cp["seeds"][0])),
+        macro("QSevenSeedLast", str(cp["seeds"][-1])),
+        macro("QSevenGamma", _num(hp["gamma"])),
+        macro("QSevenQInit", fmt(hp["q_init"], 2)),
+        macro("QSevenAlpha", schedule_tex(hp["alpha"])),
+        macro("QSevenEpsilon", schedule_tex(hp["epsilon"])),
+        macro("QSevenBins", _bins_tex(disc)),
+        macro("QSevenStates", fmt_int(disc["n_states"])),
+        macro("QSevenBounds", _bounds_tex(disc)),
+        macro("QSevenEpisodes", fmt_int(hp["n_episodes"])),
+        macro("QSevenEvalEpisodes", fmt_int(hp["eval_episodes"])),
+        macro("QSevenEvalSeedFirst", fmt_int(hp["eval_seeds"][0])),
+        macro("QSevenEvalSeedLast", fmt_int(hp["eval_seeds"][1])),
+        macro("QSevenSolvedThreshold", fmt_int(hp["solved_threshold"])),
+        macro("QSevenSolvedWindow", fmt_int(hp["solved_window"])),
+        macro("QSevenSolvedCount", fmt_int(s["n_solved"])),
+        macro("QSevenEvalMin", fmt_int(s["eval_min"])),
+        macro("QSevenEvalMean", fmt(s["eval_mean"], 1)),
+        macro("QSevenEvalSeedsAllFiveHundred", fmt_int(s["eval_seeds_all_500"])),
+        macro("QSevenTotalSteps", fmt_int(s["total_training_steps"])),
+        macro("QSevenPeerSeeds", fmt_int(len(peer["seeds"]))),
+        macro("QSevenPeerSolvedCount", fmt_int(ps["n_solved"])),
+        macro("QSevenPeerEpisodes", fmt_int(peer["hyperparameters"]["n_episodes"])),
+        macro("QSevenPeerAlpha", schedule_tex(peer["hyperparameters"]["alpha"])),
+        macro("QSevenPeerBins", _bins_tex(peer["hyperparameters"]["discretizer"])),
+        macro("QSevenPeerGamma", _num(peer["hyperparameters"]["gamma"])),
+    ]
+    for prefix, summ in (("QSeven", s), ("QSevenPeer", ps)):
+        if summ["all_solved"]:
+            m += [
+                macro(f"{prefix}SolveMedian", fmt(summ["episodes_median"], 1)),
+                macro(f"{prefix}SolveWorst", fmt_int(summ["episodes_worst"])),
+                macro(f"{prefix}SolveBest", fmt_int(summ["episodes_best"])),
+                macro(f"{prefix}SolveQOne", fmt(summ["episodes_q1"], 1)),
+                macro(f"{prefix}SolveQThree", fmt(summ["episodes_q3"], 1)),
+                macro(f"{prefix}StepsMedian", fmt_int(round(summ["steps_median"]))),
+                macro(f"{prefix}StepsWorst", fmt_int(summ["steps_worst"])),
+            ]
+        else:
+            for name in (
+                "SolveMedian",
+                "SolveWorst",
+                "SolveBest",
+                "SolveQOne",
+                "SolveQThree",
+                "StepsMedian",
+                "StepsWorst",
+            ):
+                m.append(macro(f"{prefix}{name}", r"\text{n/a}"))
+        if "eval_min" in summ:
+            m.append(macro(f"{prefix}EvalMinAll", fmt_int(summ["eval_min"])))
+            m.append(macro(f"{prefix}EvalMeanAll", fmt(summ["eval_mean"], 1)))
+    bar = (
+        "yes"
+        if s["all_solved"] and s["episodes_median"] <= 150 and s["episodes_worst"] <= 200
+        else "no"
+    )
+    m.append(macro("QSevenBarMet", bar))
+    m.append(macro("QSevenAssignmentBarMet", "yes" if s["eval_all_at_least_200"] else "no"))
+    for key in cp["ablation_order"]:
+        ab = cp["ablation"][key]
+        name = "".join(w.capitalize() for w in key.split("_"))
+        summ = ab["summary"]
+        m.append(macro(f"QSevenAbl{name}Solved", fmt_int(summ["n_solved"])))
+        m.append(
+            macro(
+                f"QSevenAbl{name}Median",
+                fmt(summ["episodes_median"], 1) if summ["all_solved"] else r"\text{n/a}",
+            )
+        )
+        m.append(macro(f"QSevenAbl{name}Budget", fmt_int(ab["hyperparameters"]["n_episodes"])))
+    speedup = (
+        ps["episodes_median"] / s["episodes_median"]
+        if s["all_solved"] and ps["all_solved"]
+        else math.nan
+    )
+    m.append(macro("QSevenSpeedup", fmt(speedup, 1) if math.isfinite(speedup) else r"\text{n/a}"))
+    out["q7_macros.tex"] = "".join(m)
+    out["q7_hyper_table.tex"] = _hyper_table(hp, peer["hyperparameters"])
+    out["q7_compare_table.tex"] = _compare_table(cp)
+    out["q7_ablation_table.tex"] = _ablation_table(cp)
+    out["q7_eval_table.tex"] = _eval_table(cp)
+    return out

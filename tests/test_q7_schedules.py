@@ -1,0 +1,64 @@
+"""Q7: step-size and exploration schedules."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from bellman.learning.schedules import (
+    Constant,
+    ExponentialDecay,
+    InverseTimeDecay,
+    LinearDecay,
+    LogarithmicDecay,
+    from_dict,
+)
+
+
+def test_values_by_hand():
+    assert Constant(0.3)(7) == 0.3
+    lin = LinearDecay(1.0, 0.2, 4)
+    assert_allclose(lin(np.arange(6)), [1.0, 0.8, 0.6, 0.4, 0.2, 0.2], atol=1e-15)
+    assert_allclose(
+        ExponentialDecay(0.5, 0.5, 0.1)(np.arange(4)), [0.5, 0.25, 0.125, 0.1], atol=1e-15
+    )
+    assert_allclose(InverseTimeDecay(1.0, 2.0)(np.array([0, 2, 6])), [1.0, 0.5, 0.25], atol=1e-15)
+
+
+def test_logarithmic_decay_is_the_peer_formula():
+    sched = LogarithmicDecay(minimum=0.1, ratio=25)
+    for t in (0, 10, 24, 25, 60, 100, 249, 1000):
+        expected = max(0.1, min(1.0, 1.0 - math.log10((t + 1) / 25)))
+        assert_allclose(sched(t), expected, rtol=0, atol=1e-15)
+    assert sched(24) == 1.0 and sched(249) == pytest.approx(0.1, abs=1e-12)
+
+
+def test_robbins_monro_partial_sums():
+    # 1/(1+t)^0.8: partial sums of alpha grow without bound, of alpha^2 stay bounded
+    sched = InverseTimeDecay(1.0, 1.0, power=0.8)
+    a = sched(np.arange(10**6))
+    assert a.sum() > 4 * a[: 10**4].sum() / 2  # still growing like t^0.2
+    assert (a**2).sum() < 1 + 1 / (1.6 - 1)  # integral bound of sum t^-1.6
+
+
+def test_round_trip_and_errors():
+    for s in (
+        Constant(0.1),
+        LinearDecay(1, 0.1, 10),
+        ExponentialDecay(1, 0.9),
+        LogarithmicDecay(0.01, 25),
+        InverseTimeDecay(1, 5, 0.7, 0.01),
+    ):
+        assert from_dict(s.to_dict()) == s
+        assert isinstance(s.describe(), str)
+    with pytest.raises(ValueError, match="unknown schedule kind"):
+        from_dict({"kind": "cosine"})
+    with pytest.raises(ValueError, match="lie in"):
+        Constant(1.5)
+    with pytest.raises(ValueError, match="rate"):
+        ExponentialDecay(1.0, 0.0)
+    with pytest.raises(ValueError, match="non-negative integer"):
+        Constant(0.5)(-1)
