@@ -246,17 +246,22 @@ def start_returns(
 
     With ``V`` fixed, :math:`\delta_t = R_{t+1} + \gamma V(S_{t+1}) - V(S_t)` telescopes:
     :math:`G_{0:n} = V(S_0) + \sum_{t<n} \gamma^t \delta_t` and
-    :math:`G^\lambda_0 = V(S_0) + \sum_t (\gamma\lambda)^t \delta_t` (proved in the report),
-    so both are one matrix product. ``V`` is ``(S,)`` with terminal entry 0. Returns
-    ``(B, len(ns))`` and ``(B, len(lambdas))``.
+    :math:`G^\lambda_0 = V(S_0) + \sum_t (\gamma\lambda)^t \delta_t` (proved in the report).
+    Both sums are taken in a fixed sequential order (a cumulative sum, a backward recursion),
+    not by a BLAS product whose rounding may vary from run to run, so the same seed gives the
+    same bits. ``V`` is ``(S,)`` with terminal entry 0. Returns ``(B, len(ns))`` and
+    ``(B, len(lambdas))``.
     """
     L = batch.max_length
     values = V[batch.states]  # (B, L + 1)
     delta = batch.rewards + gamma * values[:, 1:] - values[:, :-1]  # 0 over the padding
-    t = np.arange(L)
-    w_n = np.stack([np.where(t < n, gamma**t, 0.0) for n in ns], axis=1)
-    w_lam = np.stack([(gamma * lam) ** t for lam in lambdas], axis=1)  # 0 ** 0 = 1
-    return values[:, :1] + delta @ w_n, values[:, :1] + delta @ w_lam
+    partial = np.cumsum(gamma ** np.arange(L) * delta, axis=1)  # partial[:, k] = sum_{t<=k}
+    G_n = values[:, :1] + partial[:, np.minimum(np.asarray(ns), L) - 1]
+    decay = gamma * np.asarray(lambdas, dtype=float)
+    acc = np.zeros((delta.shape[0], decay.size))
+    for t in range(L - 1, -1, -1):
+        acc = delta[:, t, None] + decay * acc
+    return G_n, values[:, :1] + acc
 
 
 def run_bias_variance(config: BiasVarianceConfig = BiasVarianceConfig()) -> BiasVarianceResult:
