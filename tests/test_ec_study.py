@@ -8,10 +8,12 @@ V = v_pi, and a reduced study run twice (same seed, byte-identical JSON).
 from __future__ import annotations
 
 import json
+import re
 
 import numpy as np
 from numpy.testing import assert_allclose
 
+from bellman import paths
 from bellman.envs.random_walk import nineteen_state_walk
 from bellman.experiments.random_walk import (
     BiasVarianceConfig,
@@ -24,6 +26,7 @@ from bellman.experiments.random_walk import (
 from bellman.learning.returns import lambda_return, n_step_return
 from bellman.learning.td import pad_episodes
 from bellman.reporting.io import dumps_json
+from bellman.reporting.sections.ec import render
 
 SMALL = RandomWalkConfig(n_runs=6, n_episodes=3, ns=(1, 4, 64), lambdas=(0.0, 0.8, 1.0),
                          alphas=(0.0, 0.1, 0.6))  # fmt: skip
@@ -87,3 +90,31 @@ def test_ec_results_keys_are_strings_as_spec_says():
     rms0 = np.sqrt(np.mean(nineteen_state_walk().true_values() ** 2))
     assert_allclose(out["n_step_rms"]["1"]["0"], rms0, rtol=1e-12, atol=0)
     assert_allclose(out["lambda_return_rms"]["1"]["0"], rms0, rtol=1e-12, atol=0)
+
+
+def test_ec_bias_variance_same_seed_same_bytes():
+    """The bias/variance measurement is reproducible to the bit (sequential sums, no BLAS)."""
+    cfg = BiasVarianceConfig(n_samples=50, ns=(1, 8), lambdas=(0.0, 0.9, 1.0))
+    assert dumps_json(run_bias_variance(cfg).as_json()) == dumps_json(
+        run_bias_variance(cfg).as_json()
+    )
+
+
+def test_ec_section_renders_every_macro_and_table():
+    """The LaTeX renderer turns a (reduced) fragment into the macros and tables ec.tex inputs."""
+    bv = run_bias_variance(BiasVarianceConfig(n_samples=50, ns=(1, 8), lambdas=(0.0, 1.0)))
+    results = json.loads(
+        dumps_json({"random_walk": {**run(SMALL).as_json(), "bias_variance": bv.as_json()}})
+    )
+    files = render(results)
+    assert set(files) == {
+        "ec_macros.tex",
+        "ec_best_alpha_table.tex",
+        "ec_bias_variance_n_table.tex",
+        "ec_bias_variance_lambda_table.tex",
+    }
+    tex = (paths.REPORT / "sections" / "ec.tex").read_text(encoding="utf-8")
+    used = set(re.findall(r"\\(EC[A-Za-z]+)", tex))
+    defined = set(re.findall(r"\\newcommand\{\\(EC[A-Za-z]+)\}", files["ec_macros.tex"]))
+    assert used <= defined, f"macros used in ec.tex but not generated: {sorted(used - defined)}"
+    assert r"\newcommand{\ECNList}{1, 4, 64}" in files["ec_macros.tex"]
