@@ -2,8 +2,8 @@
 
 Each identity is computed by an independent route: the Monte Carlo return summed directly,
 the one-step target written out, the lambda-return's recursive form
-``G^lam_t = R_{t+1} + gamma [(1 - lam) V(S_{t+1}) + lam G^lam_{t+1}]`` (Sutton & Barto 2018,
-eq. 12.18 with V fixed), and the closed form of the weights' sum.
+``G^lam_t = R_{t+1} + gamma [(1 - lam) V(S_{t+1}) + lam G^lam_{t+1}]`` (V fixed; proved
+in the report's Lemma on the recursive form), and the closed form of the weights' sum.
 """
 
 from __future__ import annotations
