@@ -184,7 +184,8 @@ class Gridworld:
         n_s, n_a = self.n_states, len(ACTIONS)
         if sparse is None:
             sparse = n_s > 2000
-        names = tuple(f"({r},{c})" for r, c in (self.cell(s) for s in range(n_s)))
+        # Row-major, s = n * row + col, without a per-state method call (1e6 states at n = 1000).
+        names = tuple(f"({r},{c})" for r in range(self.size) for c in range(self.size))
         if sparse:
             P = sp.csr_array(
                 (np.ones(n_s * n_a), (np.arange(n_s * n_a), nxt.ravel())), shape=(n_s * n_a, n_s)

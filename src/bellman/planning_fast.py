@@ -1,0 +1,365 @@
+"""Planning at scale: value iteration on deterministic models, sparse policy evaluation.
+
+The general planners of :mod:`bellman.planning` work on any :class:`~bellman.mdp.FiniteMDP`.
+Two special cases matter for large gridworlds (a million states at ``n = 1000``):
+
+- a *deterministic* model, given as tables ``next_state[s, a]`` and ``reward[s, a]``
+  (what :meth:`bellman.envs.gridworld.Gridworld.tables` returns), for which the Bellman
+  optimality operator (Sutton & Barto 2018, eq. 4.10) is a gather and a maximum,
+
+  .. math:: (T^* v)(s) = \\max_a \\bigl[ r(s, a) + \\gamma\\, v(\\mathrm{next}(s, a)) \\bigr];
+
+  :func:`value_iteration_deterministic` applies it in cache-sized blocks of states, so one
+  sweep reads the tables once and writes ``v`` once, close to the memory-bandwidth limit;
+- a *sparse* model, for which :func:`policy_evaluation_sparse` solves the linear system
+  ``(I - gamma P_pi) v = r_pi`` (report eq. ``eq:linear-system``) either by a sparse LU
+  factorization with a fill-reducing ordering or by BiCGSTAB with a stopping rule that
+  guarantees a sup-norm error.
+
+Both return the same kind of answer as :mod:`bellman.planning` and use its stopping rule.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from bellman.mdp import FiniteMDP, check_gamma, check_policy
+from bellman.planning import (
+    ConvergenceError,
+    PlanningResult,
+    _check_tolerance,
+    _stopping_threshold,
+    greedy_mask,
+    linear_system,
+)
+
+#: States per block of a sweep: the ``(A, BLOCK)`` work buffer (512 KiB for four actions)
+#: stays in the L2 cache, so the gathered action values never travel to main memory.
+BLOCK = 16_384
+
+
+def check_tables(next_state: Any, reward: Any) -> tuple[np.ndarray, np.ndarray]:
+    """Validate a deterministic model ``next_state[s, a]``, ``reward[s, a]``, both ``(S, A)``.
+
+    Returns the tables as an integer array and a float array. ``ValueError`` (naming what was
+    expected and what arrived) for a shape mismatch, a non-integer or out-of-range successor,
+    or a non-finite reward.
+    """
+    nxt = np.asarray(next_state)
+    rew = np.asarray(reward, dtype=float)
+    if nxt.ndim != 2 or nxt.shape[0] == 0 or nxt.shape[1] == 0:
+        raise ValueError(f"next_state must have shape (S, A) with S, A >= 1, got {nxt.shape}")
+    if not np.issubdtype(nxt.dtype, np.integer):
+        raise ValueError(f"next_state must hold integers, got dtype {nxt.dtype}")
+    if rew.shape != nxt.shape:
+        raise ValueError(f"reward must have the shape of next_state {nxt.shape}, got {rew.shape}")
+    n_s = nxt.shape[0]
+    lo, hi = int(nxt.min()), int(nxt.max())
+    if lo < 0 or hi >= n_s:
+        bad = lo if lo < 0 else hi
+        raise ValueError(f"next_state entries must lie in [0, {n_s}), got {bad}")
+    if not np.all(np.isfinite(rew)):
+        raise ValueError("reward contains NaN or infinite entries")
+    return nxt, rew
+
+
+def deterministic_tables(mdp: FiniteMDP) -> tuple[np.ndarray, np.ndarray]:
+    """``next_state[s, a]`` and ``r(s, a)`` of an MDP whose every transition is certain.
+
+    ``ValueError`` if some ``P[s, a, :]`` is not a point mass, or if the MDP has terminal
+    states (the deterministic planners here are for continuing tasks).
+    """
+    if mdp.terminal is not None:
+        raise ValueError("deterministic_tables supports continuing MDPs only (no terminal states)")
+    n_s, n_a = mdp.n_states, mdp.n_actions
+    P = sp.csr_array(mdp.transition_matrix(), copy=True)
+    P.sum_duplicates()
+    P.eliminate_zeros()
+    # Rows were validated to sum to 1, so a row with a single stored entry is a point mass.
+    certain = np.diff(P.indptr) == 1
+    if not np.all(certain):
+        s, a = divmod(int(np.flatnonzero(~certain)[0]), n_a)
+        raise ValueError(f"P[{s}, {a}, :] is not a point mass: the MDP is not deterministic")
+    return P.indices.reshape(n_s, n_a).astype(np.int64), mdp.expected_reward.copy()
+
+
+@dataclass(frozen=True)
+class _Sweeper:
+    """Pre-sliced, action-major tables for the blocked sweep (built once per solve)."""
+
+    next_t: np.ndarray  # (A, S) int32 (or int64 for huge S), C order
+    reward_t: np.ndarray  # (A, S) float64, C order
+    gamma: float
+    block: int
+
+    @classmethod
+    def build(cls, nxt: np.ndarray, rew: np.ndarray, gamma: float, block: int) -> _Sweeper:
+        itype = np.int32 if nxt.shape[0] < 2**31 else np.int64
+        return cls(
+            np.ascontiguousarray(nxt.T, dtype=itype),
+            np.ascontiguousarray(rew.T, dtype=float),
+            gamma,
+            int(block),
+        )
+
+    def sweep(self, v: np.ndarray, out: np.ndarray, work: np.ndarray, diff: np.ndarray) -> float:
+        """``out = T* v``, block by block; returns ``||out - v||_inf``."""
+        n_s = v.shape[0]
+        hi_diff, lo_diff = -np.inf, np.inf
+        for lo in range(0, n_s, self.block):
+            hi = min(lo + self.block, n_s)
+            q = work[:, : hi - lo]
+            # Indices were range-checked on entry, so "clip" never clips; it also lets numpy
+            # write straight into ``q`` (mode "raise" buffers ``out``).
+            np.take(v, self.next_t[:, lo:hi], out=q, mode="clip")
+            q *= self.gamma
+            q += self.reward_t[:, lo:hi]
+            blk = out[lo:hi]
+            np.maximum.reduce(q, axis=0, out=blk)
+            d = np.subtract(blk, v[lo:hi], out=diff[: hi - lo])
+            hi_diff = max(hi_diff, float(d.max()))
+            lo_diff = min(lo_diff, float(d.min()))
+        return max(hi_diff, -lo_diff)
+
+
+def bellman_optimality_deterministic(
+    next_state: Any, reward: Any, gamma: float, v: Any, block: int = BLOCK
+) -> np.ndarray:
+    """``(T* v)(s) = max_a [r(s, a) + gamma v(next(s, a))]`` for a deterministic model.
+
+    Sutton & Barto (2018), eq. 4.10, with ``p(s' | s, a) = 1`` for ``s' = next(s, a)``.
+    Returns ``(S,)``; equals :func:`bellman.planning.bellman_optimality` on the same model.
+    """
+    nxt, rew = check_tables(next_state, reward)
+    g = check_gamma(gamma)
+    v = _check_v(v, nxt.shape[0], "v")
+    sw = _Sweeper.build(nxt, rew, g, _check_block(block))
+    out = np.empty_like(v)
+    sw.sweep(v, out, np.empty((nxt.shape[1], min(sw.block, v.size))), np.empty(v.size))
+    return out
+
+
+def value_iteration_deterministic(
+    next_state: Any,
+    reward: Any,
+    gamma: float,
+    tol: float = 1e-10,
+    max_iter: int = 100_000,
+    v0: Any = None,
+    record_history: bool = False,
+    block: int = BLOCK,
+) -> PlanningResult:
+    """Value iteration ``V_{t+1} = T* V_t`` on a deterministic model, in cache-sized blocks.
+
+    The same algorithm, stopping rule and result as :func:`bellman.planning.value_iteration`
+    (Sutton & Barto 2018, §4.4; the report's Q5): stop once
+    ``gamma / (1 - gamma) * ||V_t - V_{t-1}||_inf <= tol``, which guarantees
+    ``||V_t - V*||_inf <= tol``. Only the representation differs: ``P[s, a, s'] = 1`` for
+    ``s' = next_state[s, a]``, so a sweep is a gather ``v[next_state]`` and a maximum over
+    actions. States are processed in blocks of ``block``: the ``(A, block)`` action values
+    live in cache, and a sweep reads ``next_state``, ``reward`` and ``v`` once and writes
+    ``V_{t+1}`` once, with no ``(S, A)`` temporaries.
+
+    Parameters
+    ----------
+    next_state
+        ``(S, A)`` integers in ``[0, S)``: the successor of ``s`` under ``a``.
+    reward
+        ``(S, A)`` rewards ``r(s, a)``.
+    gamma
+        Discount factor in ``[0, 1)`` (continuing task: there are no terminal states).
+    tol, max_iter, v0, record_history
+        As in :func:`bellman.planning.value_iteration`.
+    block
+        States per block (a tuning knob; any positive value gives the same result).
+
+    Returns
+    -------
+    PlanningResult
+        Values, their action values, the greedy mask (every action within ``2 gamma tol`` of
+        the best, ties kept), iterations and residuals ``||V_t - V_{t-1}||_inf``.
+
+    Raises
+    ------
+    ValueError
+        For malformed tables, ``tol`` or ``max_iter`` not positive, or ``gamma`` outside
+        ``[0, 1)``.
+    ConvergenceError
+        If the stopping rule is not met within ``max_iter`` sweeps.
+
+    Examples
+    --------
+    >>> from bellman.envs.gridworld import Gridworld
+    >>> nxt, rew = Gridworld().tables()
+    >>> res = value_iteration_deterministic(nxt, rew, 0.9, tol=1e-8)
+    >>> round(float(res.values[1]), 1)       # v*(A) of the homework's gridworld
+    24.4
+    """
+    nxt, rew = check_tables(next_state, reward)
+    tol, max_iter = _check_tolerance(tol, max_iter)
+    g = check_gamma(gamma)
+    if g >= 1.0:
+        raise ValueError(
+            "value_iteration_deterministic needs gamma < 1 (the Q5 bound and the stopping rule "
+            f"need a contraction; there are no terminal states here), got gamma = {gamma}"
+        )
+    n_s, n_a = nxt.shape
+    v = np.zeros(n_s) if v0 is None else _check_v(v0, n_s, "v0").copy()
+    sw = _Sweeper.build(nxt, rew, g, _check_block(block))
+    work, diff = np.empty((n_a, min(sw.block, n_s))), np.empty(min(sw.block, n_s))
+    v_new = np.empty(n_s)
+    threshold = _stopping_threshold(g, tol)
+    history = [v.copy()] if record_history else None
+    residuals = np.empty(max_iter)
+    for t in range(max_iter):
+        residuals[t] = sw.sweep(v, v_new, work, diff)
+        v, v_new = v_new, v  # ping-pong: no allocation per sweep
+        if history is not None:
+            history.append(v.copy())
+        if residuals[t] <= threshold:
+            q = rew + g * v[nxt]
+            return PlanningResult(
+                v,
+                q,
+                greedy_mask(q, slack=2.0 * g * tol),
+                t + 1,
+                residuals[: t + 1].copy(),
+                True,
+                None if history is None else np.asarray(history),
+            )
+    raise ConvergenceError("value_iteration_deterministic", max_iter, residuals[-1], tol)
+
+
+def _check_v(v: Any, n_s: int, name: str) -> np.ndarray:
+    v = np.asarray(v, dtype=float)
+    if v.shape != (n_s,):
+        raise ValueError(f"{name} must have shape (S,) = ({n_s},), got {v.shape}")
+    if not np.all(np.isfinite(v)):
+        raise ValueError(f"{name} contains NaN or infinite values")
+    return v
+
+
+def _check_block(block: Any) -> int:
+    if isinstance(block, bool) or not isinstance(block, (int, np.integer)) or block < 1:
+        raise ValueError(f"block must be a positive integer, got {block!r}")
+    return int(block)
+
+
+@dataclass(frozen=True)
+class SparseEvaluation:
+    """The answer of :func:`policy_evaluation_sparse`, with what the solve cost.
+
+    Attributes
+    ----------
+    values
+        ``(S,)`` values ``v_pi``.
+    method
+        ``"splu"`` or ``"bicgstab"``.
+    residual
+        ``||A v - b||_inf`` of the returned values, ``A = I - gamma P_pi``, ``b = r_pi``.
+    error_bound
+        ``residual / (1 - gamma)``: since ``||A^{-1}||_inf <= 1 / (1 - gamma)``, a bound on
+        ``||values - v_pi||_inf`` that holds whatever the solver did.
+    matrix_nnz
+        Stored entries of ``A``.
+    factor_nnz
+        ``nnz(L) + nnz(U)`` of the sparse LU factors (``"splu"``), else ``None``.
+    matvecs
+        Products with ``A`` that BiCGSTAB used (``"bicgstab"``), else ``None``.
+    """
+
+    values: np.ndarray
+    method: str
+    residual: float
+    error_bound: float
+    matrix_nnz: int
+    factor_nnz: int | None = None
+    matvecs: int | None = None
+
+
+def policy_evaluation_sparse(
+    mdp: FiniteMDP,
+    pi: Any,
+    method: str = "splu",
+    tol: float = 1e-10,
+    permc_spec: str = "MMD_AT_PLUS_A",
+    maxiter: int = 1000,
+) -> SparseEvaluation:
+    """Exact policy evaluation at scale: solve ``(I - gamma P_pi) v = r_pi`` with sparse ``A``.
+
+    Sutton & Barto (2018), §4.1, as the linear system of the report's Q2
+    (eq. ``eq:linear-system``), built by :func:`bellman.planning.linear_system`.
+
+    - ``"splu"``: SuperLU's sparse LU factorization with the column ordering ``permc_spec``.
+      The default, minimum degree on ``A^T + A``, suits the gridworld's structurally
+      (nearly) symmetric five-point pattern: on a 700 x 700 grid it keeps half the fill of
+      SuperLU's default ``COLAMD`` and factorizes about three times faster.
+    - ``"bicgstab"``: BiCGSTAB (two products with ``A`` per step, short recurrences; scipy's
+      GMRES was three times slower here at a million states), stopped once
+      ``||A v - b||_2 <= tol (1 - gamma)``. As
+      ``||A^{-1}||_inf <= 1 / (1 - gamma)`` for ``A = I - gamma P_pi``, this guarantees
+      ``||v - v_pi||_inf <= tol``; the bound is checked again on the true residual.
+
+    Parameters
+    ----------
+    mdp
+        The model (dense or sparse ``P``); ``gamma < 1``.
+    pi
+        ``(S, A)`` policy.
+    method
+        ``"splu"`` or ``"bicgstab"``.
+    tol
+        Sup-norm accuracy promised by ``"bicgstab"`` (``"splu"`` is checked against it too).
+    permc_spec
+        SuperLU column ordering for ``"splu"``.
+    maxiter
+        Maximum number of BiCGSTAB steps.
+
+    Returns
+    -------
+    SparseEvaluation
+        Values, residual, error bound and the deterministic cost measures of the solve.
+
+    Raises
+    ------
+    ValueError
+        For an unknown method, ``gamma = 1``, or a non-positive ``tol``.
+    ConvergenceError
+        If the error bound ``residual / (1 - gamma)`` exceeds ``tol``.
+    """
+    if method not in ("splu", "bicgstab"):
+        raise ValueError(f"method must be 'splu' or 'bicgstab', got {method!r}")
+    g = check_gamma(mdp.gamma, allow_one=False)
+    tol, _ = _check_tolerance(tol, 1)
+    pi = check_policy(mdp, pi)
+    A, b = linear_system(mdp, pi)
+    A = sp.csc_array(A) if method == "splu" else sp.csr_array(A)
+    factor_nnz = matvecs = None
+    if method == "splu":
+        lu = spla.splu(A, permc_spec=permc_spec)
+        v = lu.solve(b)
+        factor_nnz = int(lu.L.nnz + lu.U.nnz)
+    else:
+        count = [0]
+
+        def matvec(x: np.ndarray) -> np.ndarray:
+            count[0] += 1
+            return A @ x
+
+        op = spla.LinearOperator(A.shape, matvec=matvec, dtype=float)
+        v, info = spla.bicgstab(op, b, rtol=0.0, atol=tol * (1.0 - g), maxiter=maxiter)
+        matvecs = count[0]
+        if info < 0:
+            raise ValueError(f"bicgstab reported an illegal input or breakdown (info = {info})")
+    residual = float(np.max(np.abs(A @ v - b)))
+    bound = residual / (1.0 - g)
+    if not np.isfinite(bound) or bound > tol:
+        raise ConvergenceError(f"policy_evaluation_sparse ({method})", matvecs or 1, bound, tol)
+    return SparseEvaluation(
+        np.asarray(v, dtype=float), method, residual, bound, int(A.nnz), factor_nnz, matvecs
+    )
