@@ -31,6 +31,7 @@ import numpy as np
 from bellman.envs.gridworld import ACTIONS, MOVES, Cell, Gridworld
 from bellman.mdp import check_gamma
 from bellman.planning import (
+    TIE_ATOL,
     PlanningResult,
     greedy_action,
     policy_iteration,
@@ -181,6 +182,7 @@ class OptimalGridworldResult:
         }
         out["v_star_gamma"] = cfg.gamma
         out["vi_tol"] = cfg.tol
+        out["tie_atol"] = TIE_ATOL
         out["vi_iterations"] = main.vi.iterations
         out["vi_residuals"] = main.vi.residuals
         out["pi_iterations"] = main.pi.iterations

@@ -25,6 +25,8 @@ _ARROWS = {
     "east": r"$\rightarrow$",
     "west": r"$\leftarrow$",
 }
+#: The error/bound ratio is reported where the error is above this (below, round-off dominates).
+RATIO_FLOOR = 1e-6
 _WORDS = {0.5: "Half", 0.9: "Nine", 0.99: "NinetyNine"}
 
 
@@ -68,15 +70,17 @@ def _trajectory_table(trajectories: list[dict[str, Any]], v_star: Any) -> str:
     v = np.asarray(v_star, dtype=float)
     rows = []
     for i, t in enumerate(trajectories, start=1):
-        path = r"\,".join(_cell(c) for c in t["cells"])
-        rewards = ",".join(fmt(x, 0) for x in t["rewards"])
+        # Text mode with spaces, so the paragraph columns can break the lines.
+        path = " ".join(_cell(c) for c in t["cells"])
+        moves = "".join(_ARROWS[a] for a in t["actions"])
+        rewards = " ".join(fmt(x, 0) for x in t["rewards"])
         start = t["start"]
         rows.append(
             [
                 str(i),
-                f"${_cell(start)}$",
-                f"\\parbox[t]{{0.42\\linewidth}}{{\\raggedright\\footnotesize ${path}$}}",
-                f"\\parbox[t]{{0.17\\linewidth}}{{\\raggedright\\footnotesize ${rewards}$}}",
+                _cell(start),
+                f"{path}\\newline {moves}",
+                rewards,
                 f"${fmt(t['discounted_return'], 2)}$",
                 f"${fmt(t['bootstrapped_return'], 2)}$",
                 f"${fmt(v[start[0], start[1]], 2)}$",
@@ -85,19 +89,22 @@ def _trajectory_table(trajectories: list[dict[str, Any]], v_star: Any) -> str:
     header = [
         "",
         "start",
-        "cells visited",
+        "cells visited, then the actions taken",
         "rewards",
-        r"$\sum_{k} \gamma^k r_{k+1}$",
+        r"$\sum_{k<H} \gamma^k r_{k+1}$",
         r"$+\,\gamma^{H} v_*(s_H)$",
-        r"$v_*(\text{start})$",
+        r"$v_*(s_0)$",
     ]
-    return tabular(header, rows, align="rlllrrr")
+    ragged = r">{\raggedright\arraybackslash}"
+    align = f"rl{ragged}p{{0.37\\linewidth}}{ragged}p{{0.13\\linewidth}}rrr"
+    return tabular(header, rows, align=align)
 
 
 def _closed_form_table(closed: dict[str, Any], v_star: dict[str, Any]) -> str:
     rows = []
-    labels = {"in": "main (act in A/B)", "enter": "alternate (move into A/B)"}
-    for interp, cf in closed.items():
+    labels = {"in": "main", "enter": "alternate"}
+    for interp in ("in", "enter"):
+        cf = closed[interp]
         world = Gridworld(interpretation=interp)
         v = np.asarray(v_star[interp], dtype=float)
         cfv = np.asarray(cf["v_star"], dtype=float)
@@ -142,6 +149,8 @@ def render(results: dict[str, Any]) -> dict[str, str]:
     m = []
     m.append(macro("QSixGamma", fmt(cfg_gamma, 1)))
     m.append(macro("QSixTol", fmt_sci(g["vi_tol"], 0)))
+    m.append(macro("QSixTieTol", fmt_sci(g["tie_atol"], 0)))
+    m.append(macro("QSixRatioFloor", fmt_sci(RATIO_FLOOR, 0)))
     m.append(macro("QSixIterations", fmt_int(g["vi_iterations"])))
     m.append(macro("QSixIterationsEnter", fmt_int(g["vi_iterations_enter"])))
     m.append(macro("QSixPIIterations", fmt_int(g["pi_iterations"])))
@@ -159,13 +168,12 @@ def render(results: dict[str, Any]) -> dict[str, str]:
         t = np.arange(e.size)
         bound = e[0] * float(key) ** t
         # Ratio error / bound over the iterations where the error is well above round-off.
-        keep = e > 1e-6
+        keep = e > RATIO_FLOOR
         ratio = e[keep] / bound[keep]
         m.append(macro(f"QSixGamma{word}", fmt(float(key), 2 if float(key) >= 0.95 else 1)))
         m.append(macro(f"QSixIterations{word}", fmt_int(g["vi_iterations_by_gamma"][key])))
         m.append(macro(f"QSixFinalError{word}", fmt_sci(g["vi_final_error_by_gamma"][key], 1)))
-        m.append(macro(f"QSixRatioMin{word}", fmt(float(ratio.min()), 3)))
-        m.append(macro(f"QSixRatioMax{word}", fmt(float(ratio.max()), 3)))
+        m.append(macro(f"QSixRatioGap{word}", fmt_sci(float(np.max(np.abs(ratio - 1.0))), 0)))
         m.append(
             macro(f"QSixClosedDiff{word}", fmt_sci(closed["in"]["max_abs_diff_by_gamma"][key], 1))
         )
@@ -188,6 +196,7 @@ def render(results: dict[str, Any]) -> dict[str, str]:
         m.append(macro(f"QSixWA{suffix}", fmt(cf["worth"]["A"], 2)))
         m.append(macro(f"QSixWB{suffix}", fmt(cf["worth"]["B"], 2)))
         m.append(macro(f"QSixStepsAA{suffix}", fmt_int(cf["steps"]["A'->A"])))
+        m.append(macro(f"QSixStepsAAless{suffix}", fmt_int(cf["steps"]["A'->A"] - 1)))
         m.append(macro(f"QSixStepsBA{suffix}", fmt_int(cf["steps"]["B'->A"])))
         m.append(macro(f"QSixStepsBB{suffix}", fmt_int(cf["steps"]["B'->B"])))
         m.append(macro(f"QSixClosedDiff{suffix}", fmt_sci(cf["max_abs_diff"], 1)))
