@@ -13,7 +13,7 @@ Two special cases matter for large gridworlds (a million states at ``n = 1000``)
   sweep reads the tables once and writes ``v`` once, close to the memory-bandwidth limit;
 - a *sparse* model, for which :func:`policy_evaluation_sparse` solves the linear system
   ``(I - gamma P_pi) v = r_pi`` (report eq. ``eq:linear-system``) either by a sparse LU
-  factorization with a fill-reducing ordering or by BiCGSTAB with a stopping rule that
+  factorization with a fill-reducing ordering or by GMRES with a stopping rule that
   guarantees a sup-norm error.
 
 Both return the same kind of answer as :mod:`bellman.planning` and use its stopping rule.
@@ -259,7 +259,7 @@ class SparseEvaluation:
     values
         ``(S,)`` values ``v_pi``.
     method
-        ``"splu"`` or ``"bicgstab"``.
+        ``"splu"`` or ``"gmres"``.
     residual
         ``||A v - b||_inf`` of the returned values, ``A = I - gamma P_pi``, ``b = r_pi``.
     error_bound
@@ -270,7 +270,7 @@ class SparseEvaluation:
     factor_nnz
         ``nnz(L) + nnz(U)`` of the sparse LU factors (``"splu"``), else ``None``.
     matvecs
-        Products with ``A`` that BiCGSTAB used (``"bicgstab"``), else ``None``.
+        Products with ``A`` that GMRES used (``"gmres"``), else ``None``.
     """
 
     values: np.ndarray
@@ -288,6 +288,7 @@ def policy_evaluation_sparse(
     method: str = "splu",
     tol: float = 1e-10,
     permc_spec: str = "MMD_AT_PLUS_A",
+    restart: int = 10,
     maxiter: int = 1000,
 ) -> SparseEvaluation:
     """Exact policy evaluation at scale: solve ``(I - gamma P_pi) v = r_pi`` with sparse ``A``.
@@ -299,8 +300,8 @@ def policy_evaluation_sparse(
       The default, minimum degree on ``A^T + A``, suits the gridworld's structurally
       (nearly) symmetric five-point pattern: on a 700 x 700 grid it keeps half the fill of
       SuperLU's default ``COLAMD`` and factorizes about three times faster.
-    - ``"bicgstab"``: BiCGSTAB (two products with ``A`` per step, short recurrences; scipy's
-      GMRES was three times slower here at a million states), stopped once
+    - ``"gmres"``: restarted GMRES (it cannot break down on a nonsingular ``A``, as BiCGSTAB
+      does on the cycles of a deterministic policy), stopped once
       ``||A v - b||_2 <= tol (1 - gamma)``. As
       ``||A^{-1}||_inf <= 1 / (1 - gamma)`` for ``A = I - gamma P_pi``, this guarantees
       ``||v - v_pi||_inf <= tol``; the bound is checked again on the true residual.
@@ -312,13 +313,13 @@ def policy_evaluation_sparse(
     pi
         ``(S, A)`` policy.
     method
-        ``"splu"`` or ``"bicgstab"``.
+        ``"splu"`` or ``"gmres"``.
     tol
-        Sup-norm accuracy promised by ``"bicgstab"`` (``"splu"`` is checked against it too).
+        Sup-norm accuracy promised by ``"gmres"`` (``"splu"`` is checked against it too).
     permc_spec
         SuperLU column ordering for ``"splu"``.
-    maxiter
-        Maximum number of BiCGSTAB steps.
+    restart, maxiter
+        GMRES restart length and maximum number of restart cycles.
 
     Returns
     -------
@@ -332,8 +333,8 @@ def policy_evaluation_sparse(
     ConvergenceError
         If the error bound ``residual / (1 - gamma)`` exceeds ``tol``.
     """
-    if method not in ("splu", "bicgstab"):
-        raise ValueError(f"method must be 'splu' or 'bicgstab', got {method!r}")
+    if method not in ("splu", "gmres"):
+        raise ValueError(f"method must be 'splu' or 'gmres', got {method!r}")
     g = check_gamma(mdp.gamma, allow_one=False)
     tol, _ = _check_tolerance(tol, 1)
     pi = check_policy(mdp, pi)
@@ -352,10 +353,12 @@ def policy_evaluation_sparse(
             return A @ x
 
         op = spla.LinearOperator(A.shape, matvec=matvec, dtype=float)
-        v, info = spla.bicgstab(op, b, rtol=0.0, atol=tol * (1.0 - g), maxiter=maxiter)
+        v, info = spla.gmres(
+            op, b, rtol=0.0, atol=tol * (1.0 - g), restart=restart, maxiter=maxiter
+        )
         matvecs = count[0]
         if info < 0:
-            raise ValueError(f"bicgstab reported an illegal input or breakdown (info = {info})")
+            raise ValueError(f"gmres reported an illegal input (info = {info})")
     residual = float(np.max(np.abs(A @ v - b)))
     bound = residual / (1.0 - g)
     if not np.isfinite(bound) or bound > tol:
