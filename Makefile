@@ -95,7 +95,8 @@ build/report.pdf: $(REPORT_SRC) build/generated/manifest.json $(EXECUTED) | tex-
 	@mkdir -p build/latex
 	cd report && TEXINPUTS=.:../build//: latexmk -pdf -halt-on-error -interaction=nonstopmode -file-line-error \
 	  -outdir=../build/latex -usepretex='\pdftrailerid{}\pdfsuppressptexinfo=-1' main.tex >../build/latex/latexmk.log 2>&1 \
-	  || { tail -40 ../build/latex/latexmk.log; grep -A5 '^!' ../build/latex/main.log | head -30 || true; echo "ERROR: LaTeX failed; full log: build/latex/main.log"; exit 1; }
+	  || { grep -E -A4 '^(\./)?[^ ]+\.tex:[0-9]+: |^! ' ../build/latex/main.log | head -30 || tail -40 ../build/latex/latexmk.log; \
+	       echo "ERROR: LaTeX failed (first error above); full log: build/latex/main.log"; exit 1; }
 	cp build/latex/main.pdf $@.tmp && mv $@.tmp $@
 	@echo "built $@"
 
