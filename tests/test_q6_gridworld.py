@@ -249,3 +249,18 @@ def test_q6_trajectory_drawing_shows_the_rewarded_cell():
     points, jumps = trajectory_waypoints(Gridworld(), [[0, 1], [4, 1], [3, 1]], [10.0, 0.0])
     assert points == [(0, 1), (4, 1), (3, 1)]
     assert jumps == [True, False]
+
+
+def test_q6_closed_form_step_counts_by_hand():
+    # Main reading: from (4, 4) 7 moves reach A, plus the action in A: 8 steps. From (0, 4) the
+    # way to A must go round B (in B every action jumps): 5 moves + 1. In B the agent cannot
+    # head for A at all (-1). Alternate: from A' the 4th move north enters A.
+    main = closed_form_values(Gridworld(), G)
+    assert main.steps_to["A"][4, 4] == 8
+    assert main.steps_to["A"][0, 4] == 6
+    assert main.steps_to["A"][0, 3] == -1
+    assert main.steps_to["B"][0, 4] == 2
+    assert_allclose(main.value_via["A"][0, 4], G**5 * 10.0 / (1.0 - G**5), rtol=1e-12, atol=0)
+    alt = closed_form_values(Gridworld(interpretation="enter"), G)
+    assert alt.steps_to["A"][4, 1] == 4
+    assert alt.steps_to["A"][0, 1] == 2  # from A itself: step out, step back in

@@ -112,6 +112,10 @@ class ClosedForm:
     """``W_T = R_T + gamma v*(T')``: what the rewarded step into/out of T is worth."""
     target: dict[str, str]
     """Which special cell the agent heads for after landing in ``T'``."""
+    steps_to: dict[str, np.ndarray]
+    """``(n, n)`` grids of ``k(s, T)`` for each special cell ``T`` (``-1``: not applicable)."""
+    value_via: dict[str, np.ndarray]
+    """``(n, n)`` grids of ``gamma^(k(s, T) - 1) W_T``: the worth of heading for ``T``."""
 
 
 @dataclass(frozen=True)
@@ -203,6 +207,10 @@ class OptimalGridworldResult:
                 "steps": s.closed_form.steps,
                 "worth": s.closed_form.worth,
                 "target": s.closed_form.target,
+                "steps_to": s.closed_form.steps_to,
+                "value_via": {
+                    t: np.where(np.isfinite(v), v, -1.0) for t, v in s.closed_form.value_via.items()
+                },
                 "max_abs_diff": float(np.max(np.abs(s.closed_form.values - s.v_star))),
                 "max_abs_diff_by_gamma": {_key(g): d for g, d in s.vi_vs_closed_by_gamma.items()},
                 "target_by_gamma": {_key(g): cf.target for g, cf in s.closed_form_by_gamma.items()},
@@ -342,6 +350,11 @@ def closed_form_values(world: Gridworld, gamma: float) -> ClosedForm:
         steps={key: int(v) if np.isfinite(v) else -1 for key, v in steps.items()},
         worth={name: float(best_w[i]) for i, name in enumerate(names)},
         target={name: names[j] for name, j in zip(names, best_choice, strict=True)},
+        steps_to={
+            name: np.where(np.isfinite(k[name]), k[name], -1).astype(int).reshape(n, n)
+            for name in names
+        },
+        value_via={name: candidates[i].reshape(n, n) for i, name in enumerate(names)},
     )
 
 
@@ -406,7 +419,8 @@ def vi_errors(
 
 def run(config: OptimalGridworldConfig = OptimalGridworldConfig()) -> OptimalGridworldResult:
     """Solve the gridworld optimally in both readings; trajectories, error curves, closed forms."""
-    starts = draw_starts(25, 5, config.n_starts, config.seed)
+    size = Gridworld().size
+    starts = draw_starts(size * size, size, config.n_starts, config.seed)
     solved = {}
     for interp in config.interpretations:
         world = Gridworld(interpretation=interp)

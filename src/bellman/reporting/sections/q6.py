@@ -202,7 +202,10 @@ def render(results: dict[str, Any]) -> dict[str, str]:
         m.append(macro(f"QSixClosedDiff{suffix}", fmt_sci(cf["max_abs_diff"], 1)))
         m.append(macro(f"QSixTargetB{suffix}", cf["target"]["B"]))
     m.append(macro("QSixVCornerNE", fmt(v_star[0, 4], 2)))
-    m.append(macro("QSixVCornerNEviaA", fmt(cfg_gamma**5 * v_star[world_in.a], 2)))
+    corner = (0, world_in.size - 1)
+    via_a = np.asarray(closed["in"]["value_via"]["A"], dtype=float)[corner]
+    m.append(macro("QSixVCornerNEviaA", fmt(via_a, 2)))
+    m.append(macro("QSixCornerPowA", fmt_int(closed["in"]["steps_to"]["A"][0][corner[1]] - 1)))
 
     return {
         "q6_macros.tex": "".join(m),
