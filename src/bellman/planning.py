@@ -16,6 +16,7 @@ All operators are vectorized over states; none loops over states.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -206,7 +207,9 @@ def policy_evaluation(mdp: FiniteMDP, pi: Any, method: str = "auto") -> np.ndarr
             raise singular
         return np.asarray(v, dtype=float)
     A = A.toarray() if sp.issparse(A) else A
-    lu, piv = scipy.linalg.lu_factor(A, check_finite=False)
+    with warnings.catch_warnings():  # a zero pivot is reported below as a ValueError
+        warnings.simplefilter("ignore", scipy.linalg.LinAlgWarning)
+        lu, piv = scipy.linalg.lu_factor(A, check_finite=False)
     pivots = np.abs(np.diag(lu))
     if np.min(pivots) <= 1e-12 * max(1.0, float(np.max(pivots))):
         raise singular
