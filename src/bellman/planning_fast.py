@@ -89,8 +89,8 @@ def deterministic_tables(mdp: FiniteMDP) -> tuple[np.ndarray, np.ndarray]:
 
 
 @dataclass(frozen=True)
-class _Sweeper:
-    """Pre-sliced, action-major tables for the blocked sweep (built once per solve)."""
+class BlockedSweep:
+    """Action-major tables for the blocked sweep ``out = T* v`` (built once per solve)."""
 
     next_t: np.ndarray  # (A, S) int32 (or int64 for huge S), C order
     reward_t: np.ndarray  # (A, S) float64, C order
@@ -98,7 +98,8 @@ class _Sweeper:
     block: int
 
     @classmethod
-    def build(cls, nxt: np.ndarray, rew: np.ndarray, gamma: float, block: int) -> _Sweeper:
+    def build(cls, nxt: np.ndarray, rew: np.ndarray, gamma: float, block: int) -> BlockedSweep:
+        """Action-major copies of validated ``(S, A)`` tables, int32 indices when they fit."""
         itype = np.int32 if nxt.shape[0] < 2**31 else np.int64
         return cls(
             np.ascontiguousarray(nxt.T, dtype=itype),
@@ -110,20 +111,30 @@ class _Sweeper:
     def sweep(self, v: np.ndarray, out: np.ndarray, work: np.ndarray, diff: np.ndarray) -> float:
         """``out = T* v``, block by block; returns ``||out - v||_inf``."""
         n_s = v.shape[0]
+        if n_s <= self.block:
+            # One block: the same operations without slicing (small models are overhead-bound).
+            # The array methods and ufunc reductions skip numpy's Python-level wrappers.
+            v.take(self.next_t, out=work, mode="clip")
+            np.multiply(work, self.gamma, out=work)
+            np.add(work, self.reward_t, out=work)
+            np.maximum.reduce(work, axis=0, out=out)
+            np.subtract(out, v, out=diff)
+            np.abs(diff, out=diff)
+            return float(np.maximum.reduce(diff))
         hi_diff, lo_diff = -np.inf, np.inf
         for lo in range(0, n_s, self.block):
             hi = min(lo + self.block, n_s)
             q = work[:, : hi - lo]
             # Indices were range-checked on entry, so "clip" never clips; it also lets numpy
             # write straight into ``q`` (mode "raise" buffers ``out``).
-            np.take(v, self.next_t[:, lo:hi], out=q, mode="clip")
+            v.take(self.next_t[:, lo:hi], out=q, mode="clip")
             q *= self.gamma
             q += self.reward_t[:, lo:hi]
             blk = out[lo:hi]
             np.maximum.reduce(q, axis=0, out=blk)
             d = np.subtract(blk, v[lo:hi], out=diff[: hi - lo])
-            hi_diff = max(hi_diff, float(d.max()))
-            lo_diff = min(lo_diff, float(d.min()))
+            hi_diff = max(hi_diff, float(np.maximum.reduce(d)))
+            lo_diff = min(lo_diff, float(np.minimum.reduce(d)))
         return max(hi_diff, -lo_diff)
 
 
@@ -138,7 +149,7 @@ def bellman_optimality_deterministic(
     nxt, rew = check_tables(next_state, reward)
     g = check_gamma(gamma)
     v = _check_v(v, nxt.shape[0], "v")
-    sw = _Sweeper.build(nxt, rew, g, _check_block(block))
+    sw = BlockedSweep.build(nxt, rew, g, _check_block(block))
     out = np.empty_like(v)
     sw.sweep(v, out, np.empty((nxt.shape[1], min(sw.block, v.size))), np.empty(v.size))
     return out
@@ -210,7 +221,7 @@ def value_iteration_deterministic(
         )
     n_s, n_a = nxt.shape
     v = np.zeros(n_s) if v0 is None else _check_v(v0, n_s, "v0").copy()
-    sw = _Sweeper.build(nxt, rew, g, _check_block(block))
+    sw = BlockedSweep.build(nxt, rew, g, _check_block(block))
     work, diff = np.empty((n_a, min(sw.block, n_s))), np.empty(min(sw.block, n_s))
     v_new = np.empty(n_s)
     threshold = _stopping_threshold(g, tol)
