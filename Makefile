@@ -41,7 +41,7 @@ $(shell mkdir -p build && { git rev-parse HEAD 2>/dev/null; git status --porcela
 
 help: ## List the targets
 	@echo "Targets (see README.md):"
-	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | sort | awk -F'\t' '{printf "  make %-20s %s\n", $$1, $$2}'
+	@grep -hE '^[a-zA-Z_-]+:.*## ' $(firstword $(MAKEFILE_LIST)) | sed -E 's/:.*## /\t/' | awk -F'\t' '{printf "  make %-20s %s\n", $$1, $$2}'
 
 # --- the virtual environment, from the lock ------------------------------------------------
 $(VENV_OK): requirements.lock pyproject.toml
@@ -111,7 +111,7 @@ lint: $(VENV_OK) ## ruff check and format check
 	$(VPY) -m ruff format --check src tests
 
 lab: $(VENV_OK) ## Open Jupyter Lab on notebooks/ with the project's kernel
-	$(VENV)/bin/jupyter lab --notebook-dir=notebooks
+	$(VENV)/bin/jupyter lab --notebook-dir=notebooks $(if $(filter 0,$(shell id -u)),--allow-root,)
 
 check-reproducible: ## Build the report twice in two fresh clones and compare every artefact's hash
 	bash tools/check_reproducible.sh
