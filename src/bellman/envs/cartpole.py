@@ -159,6 +159,39 @@ class CartPoleDiscretizer:
             return state
         return self.bin_indices(obs) @ self._strides  # type: ignore[attr-defined]
 
+    @property
+    def is_symmetric(self) -> bool:
+        """Whether every binned interval is centred on 0, so the grid is its own mirror image."""
+        return all(
+            b == 1 or math.isclose(lo, -hi, rel_tol=0.0, abs_tol=1e-12)
+            for b, lo, hi in zip(self.bins, self.low, self.high, strict=True)
+        )
+
+    def mirror(self, state: Any) -> Any:
+        """The state of the mirrored observation ``-obs`` (CartPole's left-right reflection).
+
+        CartPole's dynamics are odd: reflecting ``(x, x_dot, theta, theta_dot)`` to its negative
+        and swapping the actions gives another valid transition with the same reward. On a
+        symmetric grid bin ``j`` of a variable with ``n`` bins reflects to bin ``n - 1 - j``
+        (exactly, up to observations lying on an edge, which have probability 0).
+
+        Raises
+        ------
+        ValueError
+            If the grid is not symmetric (some binned interval is not centred on 0).
+        """
+        if not self.is_symmetric:
+            raise ValueError(f"the grid is not symmetric about 0 (low={self.low}, "
+                             f"high={self.high}), so states have no mirror image")
+        idx = np.unravel_index(np.asarray(state), self.bins)
+        flipped = tuple(n - 1 - j for n, j in zip(self.bins, idx, strict=True))
+        out = np.ravel_multi_index(flipped, self.bins)
+        return int(out) if np.ndim(out) == 0 else out
+
+    def mirror_table(self) -> np.ndarray:
+        """``mirror_table()[s]`` = :meth:`mirror` of state ``s``, for all states at once."""
+        return np.asarray(self.mirror(np.arange(self.n_states)), dtype=np.int64)
+
     def to_dict(self) -> dict[str, Any]:
         """The configuration, for results.json."""
         return {

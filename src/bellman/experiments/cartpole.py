@@ -25,7 +25,7 @@ import gymnasium as gym
 import numpy as np
 from tqdm.auto import tqdm
 
-from bellman.envs.cartpole import THETA_THRESHOLD, CartPoleDiscretizer
+from bellman.envs.cartpole import THETA_THRESHOLD, X_THRESHOLD, CartPoleDiscretizer
 from bellman.learning.q_learning import epsilon_greedy, greedy_actions, q_learning_update
 from bellman.learning.schedules import Constant, LogarithmicDecay, Schedule
 
@@ -57,6 +57,8 @@ class CartPoleConfig:
     """Exploration rate per training episode."""
     q_init: float = 0.0
     """Initial value of every entry of the Q-table (the assignment's 0)."""
+    mirror: bool = False
+    """Also apply each update to the mirrored transition (-s, other action, r, -s')."""
     n_episodes: int = 500
     """Training episodes per seed (the most, if ``stop_when_solved``)."""
     stop_when_solved: bool = False
@@ -104,7 +106,10 @@ class CartPoleConfig:
                 f"{self.eval_seed_base}) so that evaluation seeds are never used "
                 f"in training, got {bad}"
             )
-        self.discretizer()  # validates bins and bounds
+        disc = self.discretizer()  # validates bins and bounds
+        if self.mirror and not disc.is_symmetric:
+            raise ValueError("mirror=True needs bounds centred on 0 for every binned variable, "
+                             f"got low={self.low}, high={self.high}")
 
     def discretizer(self) -> CartPoleDiscretizer:
         """The observation discretizer of this configuration."""
@@ -126,6 +131,7 @@ class CartPoleConfig:
             "epsilon": self.epsilon.to_dict(),
             "epsilon_formula": self.epsilon.describe(),
             "q_init": float(self.q_init),
+            "mirror": self.mirror,
             "n_episodes": self.n_episodes,
             "stop_when_solved": self.stop_when_solved,
             "seeds": list(self.seeds),
@@ -134,6 +140,10 @@ class CartPoleConfig:
             "eval_seeds": [self.eval_seed_base, self.eval_seed_base + self.eval_episodes - 1],
             "solved_threshold": SOLVED_THRESHOLD,
             "solved_window": SOLVED_WINDOW,
+            "assignment_frames": ASSIGNMENT_FRAMES,
+            "max_episode_steps": int(gym.spec(ENV_ID).max_episode_steps),
+            "theta_threshold_degrees": math.degrees(THETA_THRESHOLD),
+            "x_threshold": X_THRESHOLD,
         }
 
 
@@ -267,6 +277,8 @@ def train(config: CartPoleConfig, seed: int, progress: Any = None) -> TrainResul
     rng = np.random.default_rng([int(seed), AGENT_STREAM])
     q = np.full((disc.n_states, int(env.action_space.n)), float(config.q_init))
     gamma = float(config.gamma)
+    mirror = disc.mirror_table() if config.mirror else None
+    n_actions = q.shape[1]
     frames: list[int] = []
     for episode in range(config.n_episodes):
         alpha, epsilon = config.alpha(episode), config.epsilon(episode)
@@ -279,6 +291,9 @@ def train(config: CartPoleConfig, seed: int, progress: Any = None) -> TrainResul
             next_state = disc(obs)
             # Bootstrap unless the pole fell or the cart left: truncation at 500 is not an end.
             q_learning_update(q, state, action, reward, next_state, terminated, alpha, gamma, out=q)
+            if mirror is not None:  # the reflected transition, equally valid (odd dynamics)
+                q_learning_update(q, int(mirror[state]), n_actions - 1 - action, reward,
+                                  int(mirror[next_state]), terminated, alpha, gamma, out=q)
             steps += 1
             state = next_state
             if terminated or truncated:
@@ -362,12 +377,15 @@ OURS_GAMMA = 0.99
 
 
 def ours_config(**overrides: Any) -> CartPoleConfig:
-    """Our setup: coarse bins on x_dot, theta and theta_dot, optimistic Q0, no random actions.
+    """Our setup: coarse bins on x_dot, theta and theta_dot, optimistic Q0, mirrored updates.
 
     Bins 1 x 3 x 4 x 4 (x_dot in +-1 m/s, theta in +-12 degrees, theta_dot in +-1 rad/s, the
     ends open); gamma = 0.99; Q starts at ``1 / (1 - gamma)``, the return of never falling, so
     every untried action looks best until tried (exploration by optimism); epsilon = 0; a
-    constant alpha = 0.5.
+    constant alpha = 0.5; every transition is also learned in its left-right mirror image
+    (CartPole's dynamics are odd in the observation, so ``(-s, 1 - a, r, -s')`` is as real a
+    transition as ``(s, a, r, s')``), which doubles the data of each step at no cost in
+    environment steps.
     """
     base: dict[str, Any] = dict(
         bins=(1, 3, 4, 4),
@@ -377,6 +395,7 @@ def ours_config(**overrides: Any) -> CartPoleConfig:
         alpha=Constant(0.5),
         epsilon=Constant(0.0),
         q_init=1.0 / (1.0 - OURS_GAMMA),
+        mirror=True,
         name="ours",
     )
     base.update(overrides)
@@ -393,6 +412,7 @@ def ablation_configs(
     common: dict[str, Any] = dict(n_episodes=n_episodes, stop_when_solved=True, eval_episodes=0)
     peer = peer_config()
     variants: dict[str, tuple[str, dict[str, Any]]] = {
+        "no_mirror": ("no mirrored updates", dict(mirror=False)),
         "zero_init": ("Q starts at 0 (not optimistic)", dict(q_init=0.0)),
         "zero_init_log_eps": (
             "Q starts at 0, epsilon log-decayed as the peer's",

@@ -255,6 +255,8 @@ def render(results: dict[str, Any]) -> dict[str, str]:
     for level, name in ((1e-2, "Two"), (1e-6, "Six")):
         k = _first_below(ch["q_error_per_episode"], level)
         m.append(macro(f"QSevenChainEpisodesToE{name}", fmt_int(k) if k else "--"))
+        m.append(macro(f"QSevenChainLevel{name}", fmt_sci(level, 0).replace("1 \\times ", "")))
+    m.append(macro("QSevenChainPairs", fmt_int(np.asarray(ch["q_star"]).size)))
     out["q7_chain_q.tex"] = _chain_table(ch)
 
     cp = results["cartpole"]
@@ -280,6 +282,10 @@ def render(results: dict[str, Any]) -> dict[str, str]:
         macro("QSevenEvalSeedLast", fmt_int(hp["eval_seeds"][1])),
         macro("QSevenSolvedThreshold", fmt_int(hp["solved_threshold"])),
         macro("QSevenSolvedWindow", fmt_int(hp["solved_window"])),
+        macro("QSevenAssignmentFrames", fmt_int(hp["assignment_frames"])),
+        macro("QSevenMaxFrames", fmt_int(hp["max_episode_steps"])),
+        macro("QSevenThetaDeg", fmt(hp["theta_threshold_degrees"], 0)),
+        macro("QSevenXThreshold", fmt(hp["x_threshold"], 1)),
         macro("QSevenSolvedCount", fmt_int(s["n_solved"])),
         macro("QSevenEvalMin", fmt_int(s["eval_min"])),
         macro("QSevenEvalMean", fmt(s["eval_mean"], 1)),
