@@ -33,35 +33,35 @@ def _num(x: float) -> str:
 
 
 def schedule_tex(spec: dict[str, Any]) -> str:
-    """A schedule from results.json as a LaTeX formula in the episode index ``t``."""
+    """A schedule from results.json as LaTeX math (no ``$``) in the episode index ``t``."""
     kind = spec["kind"]
     if kind == "constant":
-        return f"${_num(spec['value'])}$"
+        return _num(spec["value"])
     if kind == "linear":
         return (
-            rf"$\max\bigl({_num(spec['end'])},\ {_num(spec['start'])} + "
-            rf"({_num(spec['end'])} - {_num(spec['start'])})\,t/{_num(spec['steps'])}\bigr)$"
+            rf"\max\bigl({_num(spec['end'])},\ {_num(spec['start'])} + "
+            rf"({_num(spec['end'])} - {_num(spec['start'])})\,t/{_num(spec['steps'])}\bigr)"
         )
     if kind == "exponential":
         return (
-            rf"$\max({_num(spec['minimum'])},\ {_num(spec['start'])}\cdot "
-            rf"{_num(spec['rate'])}^{{t}})$"
+            rf"\max({_num(spec['minimum'])},\ {_num(spec['start'])}\cdot "
+            rf"{_num(spec['rate'])}^{{t}})"
         )
     if kind == "logarithmic":
         return (
-            rf"$\max\bigl({_num(spec['minimum'])},\ \min\bigl({_num(spec['start'])},\ "
-            rf"1 - \log_{{10}}\tfrac{{t+1}}{{{_num(spec['ratio'])}}}\bigr)\bigr)$"
+            rf"\max\bigl({_num(spec['minimum'])},\ \min\bigl({_num(spec['start'])},\ "
+            rf"1 - \log_{{10}}\tfrac{{t+1}}{{{_num(spec['ratio'])}}}\bigr)\bigr)"
         )
     if kind == "inverse_time":
         core = rf"{_num(spec['start'])}/(1 + t/{_num(spec['scale'])})^{{{_num(spec['power'])}}}"
         if spec.get("minimum"):
             core = rf"\max({_num(spec['minimum'])},\ {core})"
-        return f"${core}$"
+        return core
     raise ValueError(f"unknown schedule kind {kind!r}")
 
 
 def _bins_tex(disc: dict[str, Any]) -> str:
-    return r"$" + r"\times".join(str(b) for b in disc["bins"]) + r"$"
+    return r"\times".join(str(b) for b in disc["bins"])
 
 
 def _bounds_tex(disc: dict[str, Any]) -> str:
@@ -82,14 +82,16 @@ def _hyper_table(ours: dict[str, Any], peer: dict[str, Any]) -> str:
 
     add("variables binned", lambda h: ", ".join(_VAR_TEX[v] for v in h["discretizer"]["binned"]))
     add(
-        r"bins ($x\times\dot x\times\theta\times\dot\theta$)", lambda h: _bins_tex(h["discretizer"])
+        r"bins ($x\times\dot x\times\theta\times\dot\theta$)",
+        lambda h: f"${_bins_tex(h['discretizer'])}$",
     )
     add("states $|\\mathcal{S}|$", lambda h: f"${fmt_int(h['discretizer']['n_states'])}$")
     add("binned intervals (ends open)", lambda h: _bounds_tex(h["discretizer"]))
     add(r"discount $\gamma$", lambda h: f"${_num(h['gamma'])}$")
     add(r"initial $Q_0(s,a)$", lambda h: f"${fmt(h['q_init'], 2)}$")
-    add(r"step size $\alpha_t$", lambda h: schedule_tex(h["alpha"]))
-    add(r"exploration $\varepsilon_t$", lambda h: schedule_tex(h["epsilon"]))
+    add(r"step size $\alpha_t$", lambda h: f"${schedule_tex(h['alpha'])}$")
+    add(r"exploration $\varepsilon_t$", lambda h: f"${schedule_tex(h['epsilon'])}$")
+    add("mirrored updates", lambda h: "yes" if h.get("mirror") else "no")
     add(
         "training episodes per seed",
         lambda h: (
