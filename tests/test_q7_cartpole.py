@@ -102,3 +102,37 @@ def test_same_seed_twice_gives_identical_tables_and_frames():
     assert not np.array_equal(a.frames, c.frames)
     peer = cp.peer_config(n_episodes=30, seeds=(5,), eval_episodes=0)
     assert np.array_equal(cp.train(peer, 5).q, cp.train(peer, 5).q)
+
+
+def _result_with(episodes):
+    """A CartPoleResult whose seeds solve after ``episodes`` (None: not within the budget)."""
+    cfg = cp.ours_config(n_episodes=400, seeds=tuple(range(len(episodes))), eval_episodes=0)
+    seeds = [
+        cp.SeedResult(i, np.zeros((1, 2)), np.zeros(0, dtype=np.int64), np.zeros(0), k,
+                      None if k is None else 500 * k)
+        for i, k in enumerate(episodes)
+    ]
+    return cp.CartPoleResult(cfg, seeds)
+
+
+def test_solve_summary_matches_numpy_when_every_seed_solves():
+    ks = [101, 140, 107, 125, 199, 110, 103]
+    s = _result_with(ks).summary()
+    assert s["all_solved"] and s["n_solved"] == 7
+    assert s["episodes_median"] == np.median(ks)
+    assert s["episodes_q1"] == np.percentile(ks, 25)
+    assert s["episodes_q3"] == np.percentile(ks, 75)
+    assert (s["episodes_best"], s["episodes_worst"]) == (101, 199)
+    assert s["steps_median"] == 500 * np.median(ks)
+
+
+def test_solve_summary_counts_unsolved_seeds_as_beyond_the_budget():
+    # 5 seeds, 2 unsolved: the median (3rd of 5) is finite, the upper quartile is not.
+    s = _result_with([120, None, 100, None, 110]).summary()
+    assert not s["all_solved"] and s["n_solved"] == 3
+    assert s["episodes_median"] == 120.0
+    assert s["episodes_q1"] == 110.0
+    assert s["episodes_q3"] is None and s["episodes_worst"] is None
+    assert s["episodes_best"] == 100
+    # A majority unsolved: no median.
+    assert _result_with([None, None, 100]).summary()["episodes_median"] is None

@@ -187,7 +187,13 @@ class CartPoleResult:
         return [s.env_steps_to_solve for s in self.seeds]
 
     def summary(self) -> dict[str, Any]:
-        """Median, quartiles and worst of episodes- and steps-to-solve, evaluation minima."""
+        """Median, quartiles and worst of episodes- and steps-to-solve, evaluation minima.
+
+        A seed that does not solve within its budget counts as solving after infinitely many
+        episodes, so the median and quartiles stay defined while at least that share of seeds
+        solves (a statistic that would be infinite is ``None``: "more than the budget"); the
+        worst seed and the means are ``None`` unless every seed solves.
+        """
         eps = self.episodes_to_solve
         steps = self.env_steps_to_solve
         solved = [e for e in eps if e is not None]
@@ -196,20 +202,24 @@ class CartPoleResult:
             "n_solved": len(solved),
             "all_solved": len(solved) == len(eps),
         }
-        if len(solved) == len(eps):
-            e = np.asarray(eps, dtype=float)
-            st = np.asarray(steps, dtype=float)
-            out |= {
-                "episodes_median": float(np.median(e)),
-                "episodes_q1": float(np.percentile(e, 25)),
-                "episodes_q3": float(np.percentile(e, 75)),
-                "episodes_best": int(e.min()),
-                "episodes_worst": int(e.max()),
-                "episodes_mean": float(e.mean()),
-                "steps_median": float(np.median(st)),
-                "steps_worst": int(st.max()),
-                "steps_mean": float(st.mean()),
-            }
+        e = np.asarray([math.inf if x is None else x for x in eps], dtype=float)
+        st = np.asarray([math.inf if x is None else x for x in steps], dtype=float)
+
+        def finite(x: float) -> float | None:
+            return float(x) if math.isfinite(x) else None
+
+        everyone = len(solved) == len(eps)
+        out |= {
+            "episodes_median": finite(_quantile_beyond_budget(e, 0.5)),
+            "episodes_q1": finite(_quantile_beyond_budget(e, 0.25)),
+            "episodes_q3": finite(_quantile_beyond_budget(e, 0.75)),
+            "episodes_best": int(min(solved)) if solved else None,
+            "episodes_worst": int(e.max()) if everyone else None,
+            "episodes_mean": float(e.mean()) if everyone else None,
+            "steps_median": finite(_quantile_beyond_budget(st, 0.5)),
+            "steps_worst": int(st.max()) if everyone else None,
+            "steps_mean": float(st.mean()) if everyone else None,
+        }
         out["total_training_steps"] = int(sum(int(s.frames.sum()) for s in self.seeds))
         if self.config.eval_episodes:
             ev = np.asarray([s.eval_frames for s in self.seeds])
@@ -235,6 +245,21 @@ class CartPoleResult:
             "env_steps_to_solve": self.env_steps_to_solve,
             "summary": self.summary(),
         }
+
+
+def _quantile_beyond_budget(x: np.ndarray, q: float) -> float:
+    """The linear percentile of numpy, but infinite when it would touch an infinite value.
+
+    ``np.percentile`` interpolates ``inf`` with a finite neighbour to ``nan`` or ``inf``
+    depending on the weights; here any quantile whose interpolation involves an unsolved
+    seed is ``inf`` ("beyond the budget"), and otherwise the usual value.
+    """
+    xs = np.sort(x)
+    pos = q * (xs.size - 1)
+    lo, hi = math.floor(pos), math.ceil(pos)
+    if not (math.isfinite(xs[lo]) and math.isfinite(xs[hi])):
+        return math.inf
+    return float(xs[lo] + (xs[hi] - xs[lo]) * (pos - lo))
 
 
 def episodes_to_solve(

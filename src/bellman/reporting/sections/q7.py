@@ -121,18 +121,26 @@ def _hyper_table(ours: dict[str, Any], peer: dict[str, Any]) -> str:
     )
 
 
+def solve_stat(value: float | None, budget: int, digits: int = 1) -> str:
+    """A statistic of episodes to solve as math: the number, or ``>budget`` when ``None``."""
+    if value is None:
+        return f">{fmt_int(budget)}"
+    return fmt(value, digits) if digits else fmt_int(round(value))
+
+
 def _summary_cells(summary: dict[str, Any], budget: int) -> list[str]:
     n, k = summary["n_seeds"], summary["n_solved"]
-    if summary["all_solved"]:
-        return [
-            f"${fmt(summary['episodes_median'], 1)}$",
-            f"${fmt(summary['episodes_q1'], 1)}$--${fmt(summary['episodes_q3'], 1)}$",
-            f"${fmt_int(summary['episodes_best'])}$",
-            f"${fmt_int(summary['episodes_worst'])}$",
-            f"${fmt_int(round(summary['steps_median']))}$",
-            f"${k}/{n}$",
-        ]
-    return ["--", "--", "--", f"$>{fmt_int(budget)}$", "--", f"${k}/{n}$"]
+    best = summary["episodes_best"]
+    steps = summary["steps_median"]
+    return [
+        f"${solve_stat(summary['episodes_median'], budget)}$",
+        f"${solve_stat(summary['episodes_q1'], budget)}$--"
+        f"${solve_stat(summary['episodes_q3'], budget)}$",
+        f"${fmt_int(best)}$" if best is not None else "--",
+        f"${solve_stat(summary['episodes_worst'], budget, 0)}$",
+        f"${fmt_int(round(steps))}$" if steps is not None else "--",
+        f"${k}/{n}$",
+    ]
 
 
 def _solve_header() -> list[str]:
@@ -300,28 +308,20 @@ def render(results: dict[str, Any]) -> dict[str, str]:
         macro("QSevenPeerBins", _bins_tex(peer["hyperparameters"]["discretizer"])),
         macro("QSevenPeerGamma", _num(peer["hyperparameters"]["gamma"])),
     ]
-    for prefix, summ in (("QSeven", s), ("QSevenPeer", ps)):
-        if summ["all_solved"]:
-            m += [
-                macro(f"{prefix}SolveMedian", fmt(summ["episodes_median"], 1)),
-                macro(f"{prefix}SolveWorst", fmt_int(summ["episodes_worst"])),
-                macro(f"{prefix}SolveBest", fmt_int(summ["episodes_best"])),
-                macro(f"{prefix}SolveQOne", fmt(summ["episodes_q1"], 1)),
-                macro(f"{prefix}SolveQThree", fmt(summ["episodes_q3"], 1)),
-                macro(f"{prefix}StepsMedian", fmt_int(round(summ["steps_median"]))),
-                macro(f"{prefix}StepsWorst", fmt_int(summ["steps_worst"])),
-            ]
-        else:
-            for name in (
-                "SolveMedian",
-                "SolveWorst",
-                "SolveBest",
-                "SolveQOne",
-                "SolveQThree",
-                "StepsMedian",
-                "StepsWorst",
-            ):
-                m.append(macro(f"{prefix}{name}", r"\text{n/a}"))
+    for prefix, summ, budget in (
+        ("QSeven", s, hp["n_episodes"]),
+        ("QSevenPeer", ps, peer["hyperparameters"]["n_episodes"]),
+    ):
+        steps_budget = budget * int(hp["max_episode_steps"])
+        m += [
+            macro(f"{prefix}SolveMedian", solve_stat(summ["episodes_median"], budget)),
+            macro(f"{prefix}SolveWorst", solve_stat(summ["episodes_worst"], budget, 0)),
+            macro(f"{prefix}SolveBest", solve_stat(summ["episodes_best"], budget, 0)),
+            macro(f"{prefix}SolveQOne", solve_stat(summ["episodes_q1"], budget)),
+            macro(f"{prefix}SolveQThree", solve_stat(summ["episodes_q3"], budget)),
+            macro(f"{prefix}StepsMedian", solve_stat(summ["steps_median"], steps_budget, 0)),
+            macro(f"{prefix}StepsWorst", solve_stat(summ["steps_worst"], steps_budget, 0)),
+        ]
         if "eval_min" in summ:
             m.append(macro(f"{prefix}EvalMinAll", fmt_int(summ["eval_min"])))
             m.append(macro(f"{prefix}EvalMeanAll", fmt(summ["eval_mean"], 1)))
@@ -340,13 +340,13 @@ def render(results: dict[str, Any]) -> dict[str, str]:
         m.append(
             macro(
                 f"QSevenAbl{name}Median",
-                fmt(summ["episodes_median"], 1) if summ["all_solved"] else r"\text{n/a}",
+                solve_stat(summ["episodes_median"], ab["hyperparameters"]["n_episodes"]),
             )
         )
         m.append(macro(f"QSevenAbl{name}Budget", fmt_int(ab["hyperparameters"]["n_episodes"])))
     speedup = (
         ps["episodes_median"] / s["episodes_median"]
-        if s["all_solved"] and ps["all_solved"]
+        if s["episodes_median"] is not None and ps["episodes_median"] is not None
         else math.nan
     )
     m.append(macro("QSevenSpeedup", fmt(speedup, 1) if math.isfinite(speedup) else r"\text{n/a}"))
