@@ -157,6 +157,21 @@ class CartPoleDiscretizer:
             for i, edges, stride in self._scalar_plan:  # type: ignore[attr-defined]
                 state += bisect.bisect_right(edges, values[i]) * stride
             return state
+        if obs.ndim == 2 and obs.shape[1] == len(VARIABLES):
+            # A batch (n, 4) (the batched driver's hot path): per binned variable, the count
+            # of edges <= the value (as bisect_right above), one comparison per edge.
+            if np.isnan(obs).any():
+                raise ValueError(f"observation contains NaN: {obs}")
+            state = np.zeros(obs.shape[0], dtype=np.int64)
+            count = np.empty(obs.shape[0], dtype=np.int64)
+            for i, edges, stride in self._scalar_plan:  # type: ignore[attr-defined]
+                col = obs[:, i]
+                np.greater_equal(col, edges[0], out=count, casting="unsafe")
+                for e in edges[1:]:
+                    count += col >= e
+                count *= stride
+                state += count
+            return state
         return self.bin_indices(obs) @ self._strides  # type: ignore[attr-defined]
 
     @property

@@ -122,20 +122,29 @@ def train_batched(config: CartPoleConfig, progress: Any = None) -> list[TrainRes
     active = np.ones(n, dtype=bool)  # still training
     resetting = np.zeros(n, dtype=bool)  # this step of the sub-env is its autoreset
     frames: list[list[int]] = [[] for _ in range(n)]
+    # alpha(t) and epsilon(t) for every episode count t an agent can be at, looked up per step.
+    alpha_of = np.asarray(config.alpha(np.arange(config.n_episodes + 1)), dtype=float)
+    eps_of = np.asarray(config.epsilon(np.arange(config.n_episodes + 1)), dtype=float)
+    flat_q = q.reshape(-1, n_actions)  # row i * S + s is agent i's Q(s, .)
+    rows = agents * disc.n_states
 
     obs, _ = env.reset(seed=env_seed(seeds))
     state = disc(obs)
     while active.any():
         learns = active & ~resetting
-        alpha = np.where(learns, config.alpha(episode), 0.0)  # 0: the table stays as it is
-        action = epsilon_greedy(q[agents, state], config.epsilon(episode), rng)
+        alpha = np.where(learns, alpha_of[episode], 0.0)  # 0: the table stays as it is
+        action = epsilon_greedy(flat_q[rows + state], eps_of[episode], rng)
         obs, reward, terminated, truncated, _ = env.step(action)
         next_state = disc(obs)
         # Bootstrap unless the pole fell or the cart left: truncation at 500 is not an end.
-        q_learning_update(q, state, action, reward, next_state, terminated, alpha, gamma, out=q)
+        # (validate=False: states come from the discretizer, actions from epsilon_greedy and
+        # step sizes from the validated schedules, so all lie in range by construction.)
+        q_learning_update(q, state, action, reward, next_state, terminated, alpha, gamma,
+                          out=q, validate=False)
         if mirror is not None:  # the reflected transition, equally valid (odd dynamics)
             q_learning_update(q, mirror[state], n_actions - 1 - action, reward,
-                              mirror[next_state], terminated, alpha, gamma, out=q)
+                              mirror[next_state], terminated, alpha, gamma, out=q,
+                              validate=False)
         steps += learns
         ended = terminated | truncated
         for i in np.flatnonzero(learns & ended).tolist():

@@ -33,13 +33,43 @@ def _scalar_index(x: Any, size: int, what: str) -> int:
 
 def _check_index(x: Any, size: int, what: str, batch: tuple[int, ...]) -> np.ndarray:
     x = np.asarray(x)
-    if not np.issubdtype(x.dtype, np.integer):
+    if x.dtype.kind not in "iu":
         raise ValueError(f"{what} must be integers, got dtype {x.dtype}")
     if x.shape != batch:
         raise ValueError(f"{what} must have the batch shape {batch}, got {x.shape}")
-    if np.any((x < 0) | (x >= size)):
+    if x.size and (x.min() < 0 or x.max() >= size):
         raise ValueError(f"{what} must lie in [0, {size}), got {x}")
     return x
+
+
+def _check_unit(x: Any, what: str) -> np.ndarray:
+    """``x`` as a float array, refused unless every entry lies in [0, 1] (NaN refused)."""
+    arr = np.asarray(x, dtype=float)
+    if arr.size and not (arr.min() >= 0.0 and arr.max() <= 1.0):  # NaN fails both
+        raise ValueError(f"{what} must lie in [0, 1], got {x}")
+    return arr
+
+
+def _batch(x: Any, dtype: Any, batch: tuple[int, ...]) -> np.ndarray:
+    """``x`` as a flat array of the batch's size (broadcast if it has another shape)."""
+    arr = np.asarray(x, dtype=dtype)
+    if arr.shape != batch:
+        arr = np.broadcast_to(arr, batch)
+    return arr.ravel()
+
+
+def _max_last(x: np.ndarray) -> np.ndarray:
+    """``x.max(axis=-1)``; two actions (CartPole) as one elementwise maximum, much faster."""
+    if x.shape[-1] == 2:
+        return np.maximum(x[..., 0], x[..., 1])
+    return x.max(axis=-1)
+
+
+def _argmax_last(x: np.ndarray) -> np.ndarray:
+    """``np.argmax(x, axis=-1)`` (the first index of the maximum); two columns compared."""
+    if x.shape[-1] == 2:
+        return (x[..., 1] > x[..., 0]).astype(np.int64)
+    return np.argmax(x, axis=-1)
 
 
 def q_learning_update(
@@ -53,6 +83,7 @@ def q_learning_update(
     gamma: float,
     *,
     out: np.ndarray | None = None,
+    validate: bool = True,
 ) -> np.ndarray:
     r"""One Q-learning step, the homework's equation (3) (Watkins 1989; Sutton & Barto 2018, §6.5).
 
@@ -82,6 +113,11 @@ def q_learning_update(
     out
         Where to write the result; ``out=q`` updates in place (what a training loop does).
         By default a new array is returned and ``q`` is left untouched.
+    validate
+        ``False`` skips the checks of the indices and step sizes of a batch (not of the
+        table's shape), for a caller that guarantees them, e.g. the batched trainer, whose
+        states come from the discretizer and actions from :func:`epsilon_greedy`. An index
+        out of range then raises IndexError or updates the wrong entry.
 
     Returns
     -------
@@ -114,9 +150,7 @@ def q_learning_update(
         q_sa = float(q[s, a])
         q[s, a] = q_sa + al * (float(reward) + bootstrap - q_sa)
         return q
-    alpha_arr = np.asarray(alpha, dtype=float)
-    if np.any(~((alpha_arr >= 0.0) & (alpha_arr <= 1.0))):
-        raise ValueError(f"alpha must lie in [0, 1], got {alpha}")
+    alpha_arr = _check_unit(alpha, "alpha") if validate else np.asarray(alpha, dtype=float)
     if out is None:
         out = q.copy()
     elif out.shape != q.shape or not out.flags.c_contiguous:
@@ -125,18 +159,26 @@ def q_learning_update(
         )
     elif out is not q:
         out[...] = q
-    s = _check_index(state, n_s, "state", batch).ravel()
-    a = _check_index(action, n_a, "action", batch).ravel()
-    s2 = _check_index(next_state, n_s, "next_state", batch).ravel()
-    r = np.broadcast_to(np.asarray(reward, dtype=float), batch).ravel()
-    term = np.broadcast_to(np.asarray(terminated, dtype=bool), batch).ravel()
-    al = np.broadcast_to(alpha_arr, batch).ravel()
-    flat_q = q.reshape(-1, n_s, n_a)
-    flat_out = out.reshape(-1, n_s, n_a)  # a view: out is C-contiguous
-    idx = np.arange(flat_q.shape[0])
-    q_sa = flat_q[idx, s, a]
-    target = r + np.where(term, 0.0, gamma * flat_q[idx, s2].max(axis=-1))
-    flat_out[idx, s, a] = q_sa + al * (target - q_sa)
+    if validate:
+        state = _check_index(state, n_s, "state", batch)
+        action = _check_index(action, n_a, "action", batch)
+        next_state = _check_index(next_state, n_s, "next_state", batch)
+    s, a, s2 = (_batch(x, np.int64, batch) for x in (state, action, next_state))
+    r = _batch(reward, float, batch)
+    term = _batch(terminated, bool, batch)
+    al = _batch(alpha_arr, float, batch)
+    # Flat (linear) indices into the tables: agent i's entry (s, a) is (i * S + s) * A + a.
+    flat_q = q.reshape(-1)  # a view when q is C-contiguous (else a copy; q is only read)
+    flat_out = out.reshape(-1)  # a view: out is C-contiguous
+    rows = np.arange(0, s.size * n_s, n_s)
+    sa = (rows + s) * n_a + a
+    next_row = (rows + s2) * n_a
+    best = flat_q[next_row]  # max_a Q(S', a), one action column at a time
+    for k in range(1, n_a):
+        np.maximum(best, flat_q[next_row + k], out=best)
+    q_sa = flat_q[sa]
+    target = r + np.where(term, 0.0, gamma * best)
+    flat_out[sa] = q_sa + al * (target - q_sa)
     return out
 
 
@@ -190,15 +232,14 @@ def epsilon_greedy(q_values: Any, epsilon: Any, rng: np.random.Generator) -> Any
             return ties[0]
         keys = u[2:]
         return max(ties, key=lambda i: keys[i])
-    eps = np.asarray(epsilon, dtype=float)
-    if np.any(~((eps >= 0.0) & (eps <= 1.0))):
-        raise ValueError(f"epsilon must lie in [0, 1], got {epsilon}")
-    if np.isnan(q_values).any():
+    eps = _check_unit(epsilon, "epsilon")
+    best = _max_last(q_values)
+    if np.isnan(best).any():  # a NaN anywhere in a row makes its maximum NaN
         raise ValueError("q_values contains NaN")
     explore = u[..., 0] < eps
     random_action = np.minimum((u[..., 1] * n_a).astype(np.int64), n_a - 1)
-    is_max = q_values == q_values.max(axis=-1, keepdims=True)
-    greedy = np.argmax(np.where(is_max, u[..., 2:], -1.0), axis=-1)
+    is_max = q_values == best[..., None]
+    greedy = _argmax_last(np.where(is_max, u[..., 2:], -1.0))
     return np.where(explore, random_action, greedy)
 
 
@@ -208,5 +249,5 @@ def greedy_actions(q_values: Any) -> Any:
     Deterministic, so an evaluation needs no random numbers. ``(..., A) -> (...)``.
     """
     q_values = np.asarray(q_values, dtype=float)
-    action = np.argmax(q_values, axis=-1)
+    action = _argmax_last(q_values)
     return int(action) if action.ndim == 0 else action
