@@ -86,3 +86,21 @@ def test_bad_configuration_is_refused(kwargs, match):
 def test_wrong_observation_shape():
     with pytest.raises(ValueError, match=r"\(\.\.\., 4\)"):
         D([0.0, 0.0, 0.0])
+
+
+def test_two_dimensional_batch_matches_one_at_a_time_on_edges_and_infinities():
+    # The (n, 4) batch path counts edges by comparison; on values exactly on an edge, just
+    # below one and at +-inf it must agree with the scalar bisection and the generic path.
+    rng = np.random.default_rng(8)
+    grids = [D, CartPoleDiscretizer((5, 3, 6, 12), (-2, -1, -0.2, -1), (2, 1, 0.2, 1)),
+             CartPoleDiscretizer((1, 1, 1, 1), (0, 0, 0, 0), (0, 0, 0, 0))]
+    for d in grids:
+        obs = rng.normal(scale=[2.0, 1.5, 0.2, 1.5], size=(500, 4)).astype(np.float32)
+        obs = obs.astype(float)
+        for i, e in enumerate(d.edges):
+            obs[: e.size, i] = e
+            obs[50 : 50 + e.size, i] = np.nextafter(e, -np.inf)
+        obs[100] = [math.inf, -math.inf, math.inf, -math.inf]
+        batch = d(obs)
+        assert_array_equal(batch, [d(o) for o in obs])
+        assert_array_equal(batch, d(obs[None])[0])  # the generic (..., 4) path

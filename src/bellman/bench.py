@@ -368,6 +368,147 @@ def bench_planning_at_scale(quick: bool) -> BenchResult:
     return res
 
 
+# --- CartPole: the batched Q-learning trainer ---------------------------------------------
+
+#: Agents of the CartPole benchmarks: enough that the vector environment's fixed cost per
+#: step (and ours) is spread over many sub-environments, as in a study of 100-200 seeds.
+BENCH_AGENTS = 500
+#: Training episodes per agent in the CartPole benchmarks (ours_config learns to 500-frame
+#: episodes within ~20, so most steps are steady-state; per-agent totals then differ little).
+BENCH_EPISODES = 30
+
+
+def _cartpole_bench_config(n_agents: int, n_episodes: int) -> Any:
+    from bellman.experiments.cartpole import ours_config
+
+    return ours_config(
+        seeds=tuple(range(n_agents)), n_episodes=n_episodes, eval_episodes=0, name="bench"
+    )
+
+
+def _batched_iterations(trained: list[Any]) -> int:
+    """Vector-env steps a batched run took: its last agent's frames plus autoreset steps."""
+    return max(int(t.frames.sum()) + len(t.frames) - 1 for t in trained)
+
+
+@benchmark("batched_over_scalar")
+def bench_batched_over_scalar(quick: bool) -> BenchResult:
+    """Env-steps (learned frames) per second: batched trainer over the scalar ``train``.
+
+    The same configuration (``ours_config``, mirrored updates), ``BENCH_EPISODES`` episodes per
+    agent: the batched trainer with ``BENCH_AGENTS`` agents on one vector environment
+    against the scalar driver training ``n_scalar`` seeds one after the other, timed in turn.
+    A frame is one learned transition (the batched run's idle sub-environments, of agents
+    that finished, and its autoreset steps are not counted).
+    """
+    from bellman.experiments.cartpole import train
+    from bellman.experiments.cartpole_batched import train_batched
+
+    n_agents, n_episodes = (100, 20) if quick else (BENCH_AGENTS, BENCH_EPISODES)
+    n_scalar = 2
+    cfg = _cartpole_bench_config(n_agents, n_episodes)
+    frames: dict[str, int] = {}
+    iterations: list[int] = []
+
+    def batched() -> None:
+        trained = train_batched(cfg)
+        frames["batched"] = sum(int(t.frames.sum()) for t in trained)
+        iterations[:] = [_batched_iterations(trained)]
+
+    def scalar() -> None:
+        frames["scalar"] = sum(int(train(cfg, s).frames.sum()) for s in range(n_scalar))
+
+    times = interleaved({"batched": batched, "scalar": scalar}, repeats=2 if quick else 3)
+    tb, ts = median(times["batched"]), median(times["scalar"])
+    speed_b, speed_s = frames["batched"] / tb, frames["scalar"] / ts
+    res = BenchResult()
+    res.measurements["cartpole"] = {
+        "agents": n_agents,
+        "episodes_per_agent": n_episodes,
+        "scalar_seeds": n_scalar,
+        "batched_seconds": tb,
+        "scalar_seconds": ts,
+        "batched_frames": frames["batched"],
+        "scalar_frames": frames["scalar"],
+        "batched_frames_per_second": speed_b,
+        "scalar_frames_per_second": speed_s,
+        "batched_vector_steps": iterations[0],
+        "batched_utilization": frames["batched"] / (iterations[0] * n_agents),
+        "repeats": len(times["batched"]),
+    }
+    res.ratios["batched_over_scalar"] = Ratio(
+        speed_b / speed_s,
+        30.0,
+        meaning=f"learned frames per second, batched ({n_agents} agents) / scalar train",
+    )
+    return res
+
+
+@benchmark("batched_over_raw_vec")
+def bench_batched_over_raw_vec(quick: bool) -> BenchResult:
+    """The batched trainer against the raw vector environment stepping random actions.
+
+    The limit: ``gymnasium.make_vec("CartPole-v1", num_envs=N)`` with the same ``N`` stepped
+    with uniformly random actions (``Generator.integers``) for as many steps as the batched run
+    took, nothing else. ``raw_over_batched`` compares sub-environment steps per second of the
+    raw loop with learned frames per second of the trainer (so the trainer's idle
+    sub-environments count against it); ``raw_over_batched_per_step`` compares the time per
+    vector step, the trainer's overhead alone.
+    """
+    import gymnasium as gym
+
+    from bellman.experiments.cartpole_batched import train_batched
+
+    n_agents, n_episodes = (100, 20) if quick else (BENCH_AGENTS, BENCH_EPISODES)
+    cfg = _cartpole_bench_config(n_agents, n_episodes)
+    trained = train_batched(cfg)
+    n_steps = _batched_iterations(trained)
+    n_frames = sum(int(t.frames.sum()) for t in trained)
+
+    def raw() -> None:
+        env = gym.make_vec(
+            "CartPole-v1", num_envs=n_agents, vectorization_mode="vector_entry_point"
+        )
+        rng = np.random.default_rng(0)
+        env.reset(seed=0)
+        for _ in range(n_steps):
+            env.step(rng.integers(0, 2, size=n_agents))
+        env.close()
+
+    times = interleaved(
+        {"batched": lambda: train_batched(cfg), "raw": raw}, repeats=2 if quick else 3
+    )
+    tb, tr = median(times["batched"]), median(times["raw"])
+    speed_b, speed_raw = n_frames / tb, n_steps * n_agents / tr
+    res = BenchResult()
+    res.measurements["cartpole"] = {
+        "agents": n_agents,
+        "episodes_per_agent": n_episodes,
+        "vector_steps": n_steps,
+        "batched_frames": n_frames,
+        "batched_utilization": n_frames / (n_steps * n_agents),
+        "batched_seconds": tb,
+        "raw_seconds": tr,
+        "batched_frames_per_second": speed_b,
+        "raw_steps_per_second": speed_raw,
+        "batched_microseconds_per_vector_step": tb / n_steps * 1e6,
+        "raw_microseconds_per_vector_step": tr / n_steps * 1e6,
+        "repeats": len(times["batched"]),
+    }
+    res.ratios["raw_over_batched"] = Ratio(
+        speed_raw / speed_b,
+        3.0,
+        at_most=True,
+        meaning="raw vector-env steps per second / batched trainer's learned frames per second",
+    )
+    res.ratios["raw_over_batched_per_step"] = Ratio(
+        tb / tr,
+        None,
+        meaning="reference: time per vector step, batched trainer / raw random stepping",
+    )
+    return res
+
+
 # --- the machine ---------------------------------------------------------------------------------
 
 _ENV_PREFIXES = ("OPENBLAS", "OMP_", "MKL_", "BLIS_", "GOTO", "NUMEXPR", "VECLIB", "NPY_")
