@@ -370,11 +370,13 @@ def bench_planning_at_scale(quick: bool) -> BenchResult:
 
 # --- CartPole: the batched Q-learning trainer ---------------------------------------------
 
-#: Agents of the CartPole benchmarks: enough that the vector environment's fixed cost per
-#: step (and ours) is spread over many sub-environments, as in a study of 100-200 seeds.
+#: Agents of the CartPole benchmarks. A vector step costs a fixed ~40 us in gymnasium plus
+#: ~0.04 us per sub-environment, and the trainer adds a fixed ~100 us plus ~0.15 us per agent;
+#: below ~300 agents the fixed costs dominate and the speed-up over the scalar driver is
+#: ~10-20x, from ~500 on it passes 30x (measured on 2 shared cores; roughly, not a promise).
 BENCH_AGENTS = 500
-#: Training episodes per agent in the CartPole benchmarks (ours_config learns to 500-frame
-#: episodes within ~20, so most steps are steady-state; per-agent totals then differ little).
+#: Training episodes per agent in the CartPole benchmarks (ours_config reaches 500-frame
+#: episodes within ~20); the batch waits for its slowest agent, so ~70 % of sub-env steps learn.
 BENCH_EPISODES = 30
 
 
