@@ -6,6 +6,10 @@ SHELL := /bin/bash
 .DELETE_ON_ERROR:
 .SUFFIXES:
 MAKEFLAGS += --no-builtin-rules
+# Notebooks are independent: run as many at once as there are cores, each one's output kept
+# together (override with `make JOBS=1 report`).
+JOBS ?= $(shell nproc 2>/dev/null || echo 1)
+MAKEFLAGS += --jobs=$(JOBS) --output-sync=target
 .DEFAULT_GOAL := help
 
 PYTHON ?= python3.11

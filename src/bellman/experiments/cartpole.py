@@ -108,8 +108,10 @@ class CartPoleConfig:
             )
         disc = self.discretizer()  # validates bins and bounds
         if self.mirror and not disc.is_symmetric:
-            raise ValueError("mirror=True needs bounds centred on 0 for every binned variable, "
-                             f"got low={self.low}, high={self.high}")
+            raise ValueError(
+                "mirror=True needs bounds centred on 0 for every binned variable, "
+                f"got low={self.low}, high={self.high}"
+            )
 
     def discretizer(self) -> CartPoleDiscretizer:
         """The observation discretizer of this configuration."""
@@ -317,8 +319,17 @@ def train(config: CartPoleConfig, seed: int, progress: Any = None) -> TrainResul
             # Bootstrap unless the pole fell or the cart left: truncation at 500 is not an end.
             q_learning_update(q, state, action, reward, next_state, terminated, alpha, gamma, out=q)
             if mirror is not None:  # the reflected transition, equally valid (odd dynamics)
-                q_learning_update(q, int(mirror[state]), n_actions - 1 - action, reward,
-                                  int(mirror[next_state]), terminated, alpha, gamma, out=q)
+                q_learning_update(
+                    q,
+                    int(mirror[state]),
+                    n_actions - 1 - action,
+                    reward,
+                    int(mirror[next_state]),
+                    terminated,
+                    alpha,
+                    gamma,
+                    out=q,
+                )
             steps += 1
             state = next_state
             if terminated or truncated:
@@ -376,6 +387,17 @@ def run(config: CartPoleConfig, progress: bool = True) -> CartPoleResult:
     return CartPoleResult(config, results)
 
 
+#: What the peer setup is reported to reach (not computed here; quoted for comparison with our
+#: re-implementation of it): the solved bar after a median of 285 training episodes over 20
+#: seeds, the worst seed at 310, about 65,000 environment steps.
+PEER_PUBLISHED: dict[str, Any] = {
+    "seeds": 20,
+    "episodes_median": 285,
+    "episodes_worst": 310,
+    "env_steps_about": 65_000,
+}
+
+
 def peer_config(**overrides: Any) -> CartPoleConfig:
     """The best published tabular setup we know, re-implemented: bins on theta, theta_dot only.
 
@@ -427,14 +449,14 @@ def ours_config(**overrides: Any) -> CartPoleConfig:
     return CartPoleConfig(**base)
 
 
-def ablation_configs(
-    base: CartPoleConfig, n_episodes: int
-) -> dict[str, tuple[str, CartPoleConfig]]:
+def ablation_configs(base: CartPoleConfig) -> dict[str, tuple[str, CartPoleConfig]]:
     """Variants of ``base`` that each undo one design choice: ``{key: (what changed, config)}``.
 
-    Each variant trains until solved or for ``n_episodes`` episodes, without evaluation.
+    Everything else is ``base``'s: the seeds, the training budget (each variant trains for
+    ``base.n_episodes`` episodes, as ``base`` does) and the greedy evaluation of the final
+    table, so a row of the ablation differs from ``base`` in the one change it names.
     """
-    common: dict[str, Any] = dict(n_episodes=n_episodes, stop_when_solved=True, eval_episodes=0)
+    common: dict[str, Any] = {}
     peer = peer_config()
     variants: dict[str, tuple[str, dict[str, Any]]] = {
         "no_mirror": ("no mirrored updates", dict(mirror=False)),
@@ -471,6 +493,7 @@ __all__ = [
     "CartPoleConfig",
     "CartPoleResult",
     "Constant",
+    "PEER_PUBLISHED",
     "SOLVED_THRESHOLD",
     "SOLVED_WINDOW",
     "SeedResult",

@@ -193,15 +193,17 @@ def plot_solve_distribution(
     """One row of dots per configuration (one dot per seed) with its median marked.
 
     ``None`` entries (not solved within the training budget) are drawn as crosses at the
-    budget of their row, given by ``budget``.
+    budget of their row, given by ``budget``. The median counts them as beyond the budget, so
+    a row where half or more of the seeds do not solve has no median bar.
     """
     for i, (vals, _) in enumerate(zip(values, labels, strict=True)):
         got = np.asarray([v for v in vals if v is not None], dtype=float)
         n_fail = sum(v is None for v in vals)
         y = i + np.linspace(-0.18, 0.18, max(len(vals), 1))[: got.size]
         ax.plot(np.sort(got), y, "o", ms=3.5, color=f"C{i}", alpha=0.8)
-        if got.size:
-            ax.plot([np.median(got)] * 2, [i - 0.3, i + 0.3], "-", color="black", lw=1.5)
+        med = float(np.median([np.inf if v is None else float(v) for v in vals]))
+        if np.isfinite(med):
+            ax.plot([med] * 2, [i - 0.3, i + 0.3], "-", color="black", lw=1.5)
         if n_fail and budget is not None:
             ax.plot([budget[i]] * n_fail, i + np.linspace(-0.18, 0.18, n_fail), "x", color=f"C{i}")
     ax.set_yticks(range(len(labels)), list(labels))
@@ -226,7 +228,8 @@ def plot_eval(
     ax.plot(x, ev.mean(axis=1), "o", color=color, ms=3.5, label="mean")
     ax.plot(x, ev.min(axis=1), "v", color=color, ms=3.5, label="min")
     ax.axhline(threshold, color="black", ls="--", lw=0.9)
-    ax.set_xticks(x, [str(s) for s in seeds], fontsize=7)
+    step = 1 if len(seeds) <= 25 else 10  # a readable axis for 100 seeds
+    ax.set_xticks(x[::step], [str(s) for s in seeds][::step], fontsize=7)
     ax.set_xlabel("training seed")
     ax.set_ylabel("greedy frames")
     ax.set_ylim(0, 520)

@@ -143,56 +143,110 @@ def _summary_cells(summary: dict[str, Any], budget: int) -> list[str]:
     ]
 
 
-def _solve_header() -> list[str]:
-    return ["setup", "median", "IQR", "best", "worst", "median env.\\ steps", "solved"]
+_SOLVE_HEADER = ["median", "IQR", "best", "worst", "median env.\\ steps", "solved"]
+_EVAL_HEADER = ["eval.\\ min", "all ${\\ge}200$", "all $500$"]
+
+
+def _seeds_at_least(summary: dict[str, Any], frames: int) -> int:
+    """Seeds whose greedy policy lasts at least ``frames`` in every evaluation episode."""
+    return int(sum(v >= frames for v in summary["eval_min_per_seed"]))
+
+
+def _eval_cells(summary: dict[str, Any]) -> list[str]:
+    n = summary["n_seeds"]
+    return [
+        f"${fmt_int(summary['eval_min'])}$",
+        f"${_seeds_at_least(summary, 200)}/{n}$",
+        f"${summary['eval_seeds_all_500']}/{n}$",
+    ]
+
+
+def _row(label: str, run: dict[str, Any]) -> list[str]:
+    summ = run["summary"]
+    return [label] + _summary_cells(summ, run["hyperparameters"]["n_episodes"]) + _eval_cells(summ)
 
 
 def _compare_table(cp: dict[str, Any]) -> str:
     rows = [
-        ["ours"] + _summary_cells(cp["summary"], cp["hyperparameters"]["n_episodes"]),
-        ["peer (re-implemented)"]
-        + _summary_cells(cp["peer"]["summary"], cp["peer"]["hyperparameters"]["n_episodes"]),
+        _row(f"ours, batched (${len(cp['seeds'])}$ seeds)", cp),
+        _row(f"ours, scalar driver (${len(cp['scalar']['seeds'])}$ seeds)", cp["scalar"]),
+        _row(f"peer, re-implemented (${len(cp['peer']['seeds'])}$ seeds)", cp["peer"]),
     ]
-    return tabular(_solve_header(), rows, align="lrcrrrr")
-
-
-def _ablation_table(cp: dict[str, Any]) -> str:
-    rows = [
-        ["ours (reference)"] + _summary_cells(cp["summary"], cp["hyperparameters"]["n_episodes"])
-    ]
-    for key in cp["ablation_order"]:
-        ab = cp["ablation"][key]
-        rows.append(
-            [escape(ab["what"])]
-            + _summary_cells(ab["summary"], ab["hyperparameters"]["n_episodes"])
-        )
     return tabular(
-        ["change from ours", "median", "IQR", "best", "worst", "median env.\\ steps", "solved"],
+        ["setup"] + _SOLVE_HEADER + _EVAL_HEADER,
         rows,
-        align="p{0.3\\linewidth}rcrrrr",
+        align="p{0.2\\linewidth}rcrrrrrrr",
     )
 
 
+def _ablation_table(cp: dict[str, Any]) -> str:
+    rows = [_row("ours (reference)", cp)]
+    for key in cp["ablation_order"]:
+        ab = cp["ablation"][key]
+        rows.append(_row(escape(ab["what"]), ab))
+    return tabular(
+        ["change from ours"] + _SOLVE_HEADER + _EVAL_HEADER,
+        rows,
+        align="p{0.22\\linewidth}rcrrrrrrr",
+    )
+
+
+def _sensitivity_macros(sens: dict[str, Any]) -> list[str]:
+    med = sens["median_episodes"]
+    solved = sens["n_solved"]
+    cells = [(i, j) for i in range(len(med)) for j in range(len(med[i])) if med[i][j] is not None]
+    best = min(cells, key=lambda ij: (med[ij[0]][ij[1]], ij))
+    all_solved = sum(v == len(sens["seeds"]) for row in solved for v in row)
+    letters = "ABCDEFGHIJ"
+    per_cell = []
+    for i, row in enumerate(med):
+        for j, v in enumerate(row):
+            tag = letters[i] + letters[j]  # \QSevenSensSolvedBD: row 2, column 4
+            per_cell += [
+                macro(f"QSevenSensSolved{tag}", fmt_int(solved[i][j])),
+                macro(f"QSevenSensMedian{tag}", solve_stat(v, sens["n_episodes"])),
+            ]
+        per_cell.append(macro(f"QSevenSensBins{letters[i]}", _bins_tex({"bins": sens["bins"][i]})))
+    for j, alpha in enumerate(sens["alpha"]):
+        per_cell.append(macro(f"QSevenSensAlpha{letters[j]}", schedule_tex(alpha)))
+    return per_cell + [
+        macro("QSevenSensSeeds", fmt_int(len(sens["seeds"]))),
+        macro("QSevenSensBudget", fmt_int(sens["n_episodes"])),
+        macro("QSevenSensRows", fmt_int(len(med))),
+        macro("QSevenSensCols", fmt_int(len(med[0]))),
+        macro("QSevenSensCells", fmt_int(len(med) * len(med[0]))),
+        macro("QSevenSensCellsAllSolved", fmt_int(all_solved)),
+        macro("QSevenSensBestMedian", fmt(med[best[0]][best[1]], 1)),
+        macro("QSevenSensBestBins", _bins_tex({"bins": sens["bins"][best[0]]})),
+        macro("QSevenSensBestAlpha", schedule_tex(sens["alpha"][best[1]])),
+        macro(
+            "QSevenSensRange",
+            "--".join(
+                fmt(v, 1)
+                for v in (min(med[i][j] for i, j in cells), max(med[i][j] for i, j in cells))
+            ),
+        ),
+    ]
+
+
 def _eval_table(cp: dict[str, Any]) -> str:
+    """Per seed of the single-environment driver's run: solving and greedy evaluation."""
+    run = cp["scalar"]
     rows = []
-    ev = np.asarray(cp["greedy_eval_frames"], dtype=float)
-    peer_eval = np.asarray(cp["peer"]["greedy_eval_frames"], dtype=float)
-    for i, seed in enumerate(cp["seeds"]):
-        k = cp["episodes_to_solve"][i]
-        steps = cp["env_steps_to_solve"][i]
-        pk = cp["peer"]["episodes_to_solve"][i]
-        row = [
-            f"${seed}$",
-            f"${fmt_int(k)}$" if k is not None else "--",
-            f"${fmt_int(steps)}$" if steps is not None else "--",
-            f"${fmt_int(ev[i].min())}$",
-            f"${fmt(ev[i].mean(), 1)}$",
-            f"${fmt_int(int((ev[i] >= 500).sum()))}$",
-            f"${fmt_int(pk)}$" if pk is not None else "--",
-        ]
-        if peer_eval.size:
-            row += [f"${fmt_int(peer_eval[i].min())}$", f"${fmt(peer_eval[i].mean(), 1)}$"]
-        rows.append(row)
+    ev = np.asarray(run["greedy_eval_frames"], dtype=float)
+    for i, seed in enumerate(run["seeds"]):
+        k = run["episodes_to_solve"][i]
+        steps = run["env_steps_to_solve"][i]
+        rows.append(
+            [
+                f"${seed}$",
+                f"${fmt_int(k)}$" if k is not None else "--",
+                f"${fmt_int(steps)}$" if steps is not None else "--",
+                f"${fmt_int(ev[i].min())}$",
+                f"${fmt(ev[i].mean(), 1)}$",
+                f"${fmt_int(int((ev[i] >= 500).sum()))}$",
+            ]
+        )
     header = [
         "seed",
         "episodes to solve",
@@ -200,10 +254,7 @@ def _eval_table(cp: dict[str, Any]) -> str:
         "eval.\\ min",
         "eval.\\ mean",
         "eval.\\ at 500",
-        "peer: episodes",
     ]
-    if peer_eval.size:
-        header += ["peer: eval.\\ min", "peer: eval.\\ mean"]
     return tabular(header, rows, align="r" * len(header))
 
 
@@ -308,9 +359,17 @@ def render(results: dict[str, Any]) -> dict[str, str]:
         macro("QSevenPeerBins", _bins_tex(peer["hyperparameters"]["discretizer"])),
         macro("QSevenPeerGamma", _num(peer["hyperparameters"]["gamma"])),
     ]
+    sc = cp["scalar"]
+    m += [
+        macro("QSevenScalarSeeds", fmt_int(len(sc["seeds"]))),
+        macro("QSevenScalarSeedFirst", str(sc["seeds"][0])),
+        macro("QSevenScalarSeedLast", str(sc["seeds"][-1])),
+        macro("QSevenScalarSolvedCount", fmt_int(sc["summary"]["n_solved"])),
+    ]
     for prefix, summ, budget in (
         ("QSeven", s, hp["n_episodes"]),
         ("QSevenPeer", ps, peer["hyperparameters"]["n_episodes"]),
+        ("QSevenScalar", sc["summary"], sc["hyperparameters"]["n_episodes"]),
     ):
         steps_budget = budget * int(hp["max_episode_steps"])
         m += [
@@ -325,10 +384,20 @@ def render(results: dict[str, Any]) -> dict[str, str]:
         if "eval_min" in summ:
             m.append(macro(f"{prefix}EvalMinAll", fmt_int(summ["eval_min"])))
             m.append(macro(f"{prefix}EvalMeanAll", fmt(summ["eval_mean"], 1)))
+            m.append(
+                macro(f"{prefix}EvalSeedsAllFiveHundredAll", fmt_int(summ["eval_seeds_all_500"]))
+            )
+            m.append(macro(f"{prefix}EvalSeedsAllTwoHundred", fmt_int(_seeds_at_least(summ, 200))))
     bar = (
-        "yes"
-        if s["all_solved"] and s["episodes_median"] <= 150 and s["episodes_worst"] <= 200
-        else "no"
+        "met"
+        if all(
+            x["all_solved"]
+            and x["episodes_median"] <= 150
+            and x["episodes_worst"] <= 200
+            and x["eval_all_500"]
+            for x in (s, sc["summary"])
+        )
+        else "not met"
     )
     m.append(macro("QSevenBarMet", bar))
     m.append(macro("QSevenAssignmentBarMet", "yes" if s["eval_all_at_least_200"] else "no"))
@@ -344,12 +413,24 @@ def render(results: dict[str, Any]) -> dict[str, str]:
             )
         )
         m.append(macro(f"QSevenAbl{name}Budget", fmt_int(ab["hyperparameters"]["n_episodes"])))
+        m.append(macro(f"QSevenAbl{name}EvalMin", fmt_int(summ["eval_min"])))
+        m.append(
+            macro(f"QSevenAbl{name}EvalSeedsAllFiveHundred", fmt_int(summ["eval_seeds_all_500"]))
+        )
     speedup = (
         ps["episodes_median"] / s["episodes_median"]
         if s["episodes_median"] is not None and ps["episodes_median"] is not None
         else math.nan
     )
     m.append(macro("QSevenSpeedup", fmt(speedup, 1) if math.isfinite(speedup) else r"\text{n/a}"))
+    m += _sensitivity_macros(cp["sensitivity"])
+    pub = peer["published"]
+    m += [
+        macro("QSevenPubSeeds", fmt_int(pub["seeds"])),
+        macro("QSevenPubMedian", fmt_int(pub["episodes_median"])),
+        macro("QSevenPubWorst", fmt_int(pub["episodes_worst"])),
+        macro("QSevenPubSteps", fmt_int(pub["env_steps_about"])),
+    ]
     out["q7_macros.tex"] = "".join(m)
     out["q7_hyper_table.tex"] = _hyper_table(hp, peer["hyperparameters"])
     out["q7_compare_table.tex"] = _compare_table(cp)
