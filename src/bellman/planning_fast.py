@@ -280,6 +280,9 @@ class SparseEvaluation:
         Stored entries of ``A``.
     factor_nnz
         ``nnz(L) + nnz(U)`` of the sparse LU factors (``"splu"``), else ``None``.
+    factor_work
+        Multiply-adds of the factorization, :func:`lu_multiply_adds` of the factors
+        (``"splu"``), else ``None``.
     matvecs
         Products with ``A`` that GMRES used (``"gmres"``), else ``None``.
     """
@@ -291,6 +294,45 @@ class SparseEvaluation:
     matrix_nnz: int
     factor_nnz: int | None = None
     matvecs: int | None = None
+    factor_work: int | None = None
+
+
+def lu_multiply_adds(L: Any, U: Any) -> int:
+    """Multiply-adds of Gaussian elimination that produces the factors ``L`` and ``U``.
+
+    Step ``k`` of right-looking elimination updates ``a_ij -= l_ik u_kj`` for every stored
+    ``l_ik`` (``i > k``) of column ``k`` of ``L`` and every stored ``u_kj`` (``j > k``) of
+    row ``k`` of ``U``, so the factorization costs
+
+    .. math:: W = \\sum_k \\bigl(\\mathrm{nnz}(L_{:,k}) - 1\\bigr)
+              \\bigl(\\mathrm{nnz}(U_{k,:}) - 1\\bigr)
+
+    multiply-adds (the ``- 1`` drops the diagonals, which both factors store), plus one
+    division per stored ``l_ik``. A deterministic measure of the work, fixed by the
+    sparsity of the factors alone; entries that SuperLU stores as zeros inside its
+    supernodes count, as it computes with them. For a full ``n x n`` matrix it is
+    ``(n - 1) n (2 n - 1) / 6``, about ``n^3 / 3`` (the ``2 n^3 / 3`` flops of dense LU).
+
+    Parameters
+    ----------
+    L, U
+        ``(n, n)`` sparse lower and upper triangular factors, diagonals stored (as
+        ``scipy.sparse.linalg.splu`` returns them in ``.L`` and ``.U``).
+
+    Returns
+    -------
+    int
+        ``W``, exactly (no floating point).
+    """
+    L = sp.csc_array(L)
+    U = sp.csr_array(U)
+    if L.shape != U.shape or L.shape[0] != L.shape[1]:
+        raise ValueError(f"L and U must be square of one shape, got {L.shape} and {U.shape}")
+    below = np.diff(L.indptr).astype(np.int64) - 1
+    right = np.diff(U.indptr).astype(np.int64) - 1
+    if np.any(below < 0) or np.any(right < 0):
+        raise ValueError("L and U must store their diagonals (as splu's factors do)")
+    return int(np.dot(below, right))
 
 
 def policy_evaluation_sparse(
@@ -351,11 +393,13 @@ def policy_evaluation_sparse(
     pi = check_policy(mdp, pi)
     A, b = linear_system(mdp, pi)
     A = sp.csc_array(A) if method == "splu" else sp.csr_array(A)
-    factor_nnz = matvecs = None
+    factor_nnz = factor_work = matvecs = None
     if method == "splu":
         lu = spla.splu(A, permc_spec=permc_spec)
         v = lu.solve(b)
-        factor_nnz = int(lu.L.nnz + lu.U.nnz)
+        L, U = lu.L, lu.U
+        factor_nnz = int(L.nnz + U.nnz)
+        factor_work = lu_multiply_adds(L, U)
     else:
         count = [0]
 
@@ -375,5 +419,12 @@ def policy_evaluation_sparse(
     if not np.isfinite(bound) or bound > tol:
         raise ConvergenceError(f"policy_evaluation_sparse ({method})", matvecs or 1, bound, tol)
     return SparseEvaluation(
-        np.asarray(v, dtype=float), method, residual, bound, int(A.nnz), factor_nnz, matvecs
+        np.asarray(v, dtype=float),
+        method,
+        residual,
+        bound,
+        int(A.nnz),
+        factor_nnz,
+        matvecs,
+        factor_work,
     )
