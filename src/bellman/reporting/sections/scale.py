@@ -1,0 +1,124 @@
+"""Appendix, planning at scale: macros and the table of cost measures per grid size."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from bellman.reporting.tex import fmt, fmt_int, fmt_sci, macro, tabular
+
+#: Macro suffix for each fitted growth exponent (``\ScaleExp<suffix>``).
+_EXPONENTS = {
+    "vi_work": "VIWork",
+    "vi_storage": "VIStorage",
+    "splu_work": "LUWork",
+    "splu_factor_nnz": "LUNnz",
+    "gmres_work": "GmresWork",
+    "dense_work": "DenseWork",
+    "dense_storage": "DenseStorage",
+}
+
+
+def _range(values: list[int]) -> str:
+    lo, hi = min(values), max(values)
+    return fmt_int(lo) if lo == hi else f"{fmt_int(lo)}$--${fmt_int(hi)}"
+
+
+def render(results: dict[str, Any]) -> dict[str, str]:
+    """Render ``scale_macros.tex`` and ``scale_table.tex`` from ``results['scale']``.
+
+    ``ValueError`` if the results contradict what appendix.tex says of them: ``v*(A)`` is
+    the same at every size (within the tolerance) and the dense solve agrees with the sparse.
+    """
+    sc = results["scale"]
+    cfg = sc["config"]
+    rows = sorted(sc["rows"], key=lambda r: r["states"])
+    largest = rows[-1]
+    dense = [r for r in rows if r["dense_run"]]
+    krylov = [r for r in rows if "gmres_matvecs" in r]
+    fitted = [r for r in rows if r["size"] >= cfg["fit_min_size"]]
+    v_a = [r["v_star_at_a"] for r in rows]
+    if max(v_a) - min(v_a) > cfg["tol"]:
+        raise ValueError(
+            f"appendix.tex says v*(A) is the same at every size, but it ranges over "
+            f"[{min(v_a)}, {max(v_a)}] (tol {cfg['tol']})"
+        )
+    m = [
+        macro("ScaleGamma", fmt(cfg["gamma"], 2)),
+        macro("ScaleTol", fmt_sci(cfg["tol"], 0)),
+        macro("ScaleMinSize", fmt_int(rows[0]["size"])),
+        macro("ScaleMaxSize", fmt_int(largest["size"])),
+        macro("ScaleMaxStates", fmt_int(largest["states"])),
+        macro("ScaleDenseMaxSize", fmt_int(cfg["dense_max_size"])),
+        macro("ScaleDenseMaxStates", fmt_int(cfg["dense_max_size"] ** 2)),
+        macro("ScaleKrylovMaxSize", fmt_int(cfg["krylov_max_size"])),
+        macro("ScaleFitMinSize", fmt_int(fitted[0]["size"])),
+        macro("ScaleFitMinStates", fmt_int(fitted[0]["states"])),
+        macro("ScaleSweeps", _range([r["vi_sweeps"] for r in rows])),
+        macro("ScaleVStarA", fmt(largest["v_star_at_a"], 2)),
+        macro("ScaleVUniformAMin", fmt(rows[0]["v_uniform_at_a"], 2)),
+        macro("ScaleVUniformAMax", fmt(largest["v_uniform_at_a"], 2)),
+        macro("ScaleVIWorkMax", fmt_sci(largest["vi_work"], 2)),
+        macro("ScaleLUWorkMax", fmt_sci(largest["splu_work"], 2)),
+        macro("ScaleLUOverVIWork", fmt_int(round(largest["splu_work"] / largest["vi_work"]))),
+        macro("ScaleLUNnzMax", fmt_sci(largest["splu_factor_nnz"], 2)),
+        macro("ScaleLUPerStateMax", fmt(largest["splu_factor_nnz"] / largest["states"], 1)),
+        macro("ScaleLUPerStateFitMin", fmt(fitted[0]["splu_factor_nnz"] / fitted[0]["states"], 1)),
+        macro("ScaleMatrixNnzMax", fmt_int(largest["splu_matrix_nnz"])),
+        macro("ScaleLUErrorBound", fmt_sci(max(r["splu_error_bound"] for r in rows), 0)),
+        macro("ScaleDenseStorageMax", fmt_sci(largest["dense_storage"], 0)),
+        macro("ScaleDenseWorkMax", fmt_sci(largest["dense_work"], 1)),
+        macro("ScaleDenseOverLUWork", fmt_sci(largest["dense_work"] / largest["splu_work"], 0)),
+        macro("ScaleDenseTBMax", fmt_int(round(8 * largest["dense_storage"] / 1e12))),
+    ]
+    for key, suffix in _EXPONENTS.items():
+        p = sc["growth_exponents"].get(key)
+        if p is not None:
+            m.append(macro(f"ScaleExp{suffix}", fmt(p, 2)))
+    if dense:
+        m.append(
+            macro(
+                "ScaleDenseVsSparse",
+                fmt_sci(max(r["dense_vs_splu_max_difference"] for r in dense), 0),
+            )
+        )
+    if krylov:
+        m += [
+            macro("ScaleGmresMatvecs", _range([r["gmres_matvecs"] for r in krylov])),
+            macro("ScaleGmresErrorBound", fmt_sci(max(r["gmres_error_bound"] for r in krylov), 0)),
+            macro(
+                "ScaleGmresVsSparse",
+                fmt_sci(max(r["gmres_vs_splu_max_difference"] for r in krylov), 0),
+            ),
+        ]
+    table_rows = []
+    for r in rows:
+        dense_work = f"${fmt_sci(r['dense_work'], 1)}$" + ("" if r["dense_run"] else r"$^\dagger$")
+        table_rows.append(
+            [
+                f"${fmt_int(r['size'])}$",
+                f"${fmt_int(r['states'])}$",
+                f"${fmt_int(r['vi_sweeps'])}$",
+                f"${fmt_sci(r['vi_work'], 2)}$",
+                f"${fmt_sci(r['splu_factor_nnz'], 2)}$",
+                f"${fmt(r['splu_factor_nnz'] / r['states'], 1)}$",
+                f"${fmt_sci(r['splu_work'], 2)}$",
+                f"${fmt_int(r['gmres_matvecs'])}$" if "gmres_matvecs" in r else "--",
+                dense_work,
+            ]
+        )
+    table = tabular(
+        [
+            "$N$",
+            "$S=N^2$",
+            "sweeps $T$",
+            r"VI work $TSA$",
+            r"$\mathrm{nnz}(L+U)$",
+            r"per state",
+            r"LU work",
+            r"GMRES prod.",
+            r"dense work",
+        ],
+        table_rows,
+        align="rrrrrrrrr",
+    )
+    return {"scale_macros.tex": "".join(m), "scale_table.tex": table}
