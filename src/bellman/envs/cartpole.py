@@ -181,8 +181,10 @@ class CartPoleDiscretizer:
             If the grid is not symmetric (some binned interval is not centred on 0).
         """
         if not self.is_symmetric:
-            raise ValueError(f"the grid is not symmetric about 0 (low={self.low}, "
-                             f"high={self.high}), so states have no mirror image")
+            raise ValueError(
+                f"the grid is not symmetric about 0 (low={self.low}, "
+                f"high={self.high}), so states have no mirror image"
+            )
         idx = np.unravel_index(np.asarray(state), self.bins)
         flipped = tuple(n - 1 - j for n, j in zip(self.bins, idx, strict=True))
         out = np.ravel_multi_index(flipped, self.bins)

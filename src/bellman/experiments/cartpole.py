@@ -108,8 +108,10 @@ class CartPoleConfig:
             )
         disc = self.discretizer()  # validates bins and bounds
         if self.mirror and not disc.is_symmetric:
-            raise ValueError("mirror=True needs bounds centred on 0 for every binned variable, "
-                             f"got low={self.low}, high={self.high}")
+            raise ValueError(
+                "mirror=True needs bounds centred on 0 for every binned variable, "
+                f"got low={self.low}, high={self.high}"
+            )
 
     def discretizer(self) -> CartPoleDiscretizer:
         """The observation discretizer of this configuration."""
@@ -292,8 +294,17 @@ def train(config: CartPoleConfig, seed: int, progress: Any = None) -> TrainResul
             # Bootstrap unless the pole fell or the cart left: truncation at 500 is not an end.
             q_learning_update(q, state, action, reward, next_state, terminated, alpha, gamma, out=q)
             if mirror is not None:  # the reflected transition, equally valid (odd dynamics)
-                q_learning_update(q, int(mirror[state]), n_actions - 1 - action, reward,
-                                  int(mirror[next_state]), terminated, alpha, gamma, out=q)
+                q_learning_update(
+                    q,
+                    int(mirror[state]),
+                    n_actions - 1 - action,
+                    reward,
+                    int(mirror[next_state]),
+                    terminated,
+                    alpha,
+                    gamma,
+                    out=q,
+                )
             steps += 1
             state = next_state
             if terminated or truncated:
