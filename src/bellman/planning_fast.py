@@ -324,12 +324,14 @@ def lu_multiply_adds(L: Any, U: Any) -> int:
     int
         ``W``, exactly (no floating point).
     """
+    # Column-compressed both (what splu returns, so no copy): entries per column of L from
+    # the column pointers, entries per row of U by counting row indices.
     L = sp.csc_array(L)
-    U = sp.csr_array(U)
+    U = sp.csc_array(U)
     if L.shape != U.shape or L.shape[0] != L.shape[1]:
         raise ValueError(f"L and U must be square of one shape, got {L.shape} and {U.shape}")
     below = np.diff(L.indptr).astype(np.int64) - 1
-    right = np.diff(U.indptr).astype(np.int64) - 1
+    right = np.bincount(U.indices, minlength=U.shape[0]).astype(np.int64) - 1
     if np.any(below < 0) or np.any(right < 0):
         raise ValueError("L and U must store their diagonals (as splu's factors do)")
     return int(np.dot(below, right))
