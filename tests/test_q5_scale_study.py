@@ -192,6 +192,10 @@ def test_q5_study_section_refuses_results_that_contradict_the_text(small):
     results["scale"]["rows"][-1]["v_star_at_a"] += 1e-3
     with pytest.raises(ValueError, match=r"v\*\(A\) is the same at every size"):
         render(results)
+    results = json.loads(dumps_json({"scale": small}))
+    results["scale"]["rows"][-1]["v_uniform_at_a"] = 0.0
+    with pytest.raises(ValueError, match=r"v_pi\(A\) rises with the size"):
+        render(results)
 
 
 def test_q5_study_figure_is_log_log_with_a_legend(small):

@@ -27,7 +27,8 @@ def render(results: dict[str, Any]) -> dict[str, str]:
     """Render ``scale_macros.tex`` and ``scale_table.tex`` from ``results['scale']``.
 
     ``ValueError`` if the results contradict what appendix.tex says of them: ``v*(A)`` is
-    the same at every size (within the tolerance) and the dense solve agrees with the sparse.
+    the same at every size and the uniform policy's ``v_pi(A)`` does not fall as the grid
+    grows (both within the tolerance).
     """
     sc = results["scale"]
     cfg = sc["config"]
@@ -42,6 +43,9 @@ def render(results: dict[str, Any]) -> dict[str, str]:
             f"appendix.tex says v*(A) is the same at every size, but it ranges over "
             f"[{min(v_a)}, {max(v_a)}] (tol {cfg['tol']})"
         )
+    v_pi = [r["v_uniform_at_a"] for r in rows]
+    if any(b < a - cfg["tol"] for a, b in zip(v_pi, v_pi[1:], strict=False)):
+        raise ValueError(f"appendix.tex says v_pi(A) rises with the size, got {v_pi}")
     m = [
         macro("ScaleGamma", fmt(cfg["gamma"], 2)),
         macro("ScaleTol", fmt_sci(cfg["tol"], 0)),
