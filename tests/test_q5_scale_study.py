@@ -214,3 +214,15 @@ def test_q5_study_figure_is_log_log_with_a_legend(small):
         assert any("sparse LU" in t for t in labels) and any("dense LU" in t for t in labels)
     finally:
         plt.close(fig)
+
+
+def test_q5_study_section_rounds_bounds_up_as_the_text_says_below(small):
+    files = render(json.loads(dumps_json({"scale": small})))["scale_macros.tex"]
+    rows = small["rows"]
+    for name, value in (
+        ("ScaleLUErrorBound", max(r["splu_error_bound"] for r in rows)),
+        ("ScaleGmresErrorBound", max(r["gmres_error_bound"] for r in rows)),
+        ("ScaleGmresVsSparse", max(r["gmres_vs_splu_max_difference"] for r in rows)),
+    ):
+        m, e = re.search(rf"\\{name}\}}\{{(\d) \\times 10\^\{{(-?\d+)\}}\}}", files).groups()
+        assert value <= int(m) * 10.0 ** int(e) < 10 * value

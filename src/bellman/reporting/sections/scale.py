@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from bellman.reporting.tex import fmt, fmt_int, fmt_sci, macro, tabular
@@ -16,6 +17,18 @@ _EXPONENTS = {
     "dense_work": "DenseWork",
     "dense_storage": "DenseStorage",
 }
+
+
+def _upper(x: float) -> str:
+    """``m \\times 10^{e}`` with one digit ``m``, rounded *up*: the text says "below" it."""
+    x = float(x)
+    if x <= 0.0:
+        return "0"
+    e = math.floor(math.log10(x))
+    m = math.ceil(x / 10.0**e * (1 - 1e-12))  # the factor absorbs rounding of an exact digit
+    if m >= 10:
+        m, e = 1, e + 1
+    return f"{m} \\times 10^{{{e}}}"
 
 
 def _range(values: list[int]) -> str:
@@ -68,7 +81,7 @@ def render(results: dict[str, Any]) -> dict[str, str]:
         macro("ScaleLUPerStateMax", fmt(largest["splu_factor_nnz"] / largest["states"], 1)),
         macro("ScaleLUPerStateFitMin", fmt(fitted[0]["splu_factor_nnz"] / fitted[0]["states"], 1)),
         macro("ScaleMatrixNnzMax", fmt_int(largest["splu_matrix_nnz"])),
-        macro("ScaleLUErrorBound", fmt_sci(max(r["splu_error_bound"] for r in rows), 0)),
+        macro("ScaleLUErrorBound", _upper(max(r["splu_error_bound"] for r in rows))),
         macro("ScaleDenseStorageMax", fmt_sci(largest["dense_storage"], 0)),
         macro("ScaleDenseWorkMax", fmt_sci(largest["dense_work"], 1)),
         macro("ScaleDenseOverLUWork", fmt_sci(largest["dense_work"] / largest["splu_work"], 0)),
@@ -82,16 +95,16 @@ def render(results: dict[str, Any]) -> dict[str, str]:
         m.append(
             macro(
                 "ScaleDenseVsSparse",
-                fmt_sci(max(r["dense_vs_splu_max_difference"] for r in dense), 0),
+                _upper(max(r["dense_vs_splu_max_difference"] for r in dense)),
             )
         )
     if krylov:
         m += [
             macro("ScaleGmresMatvecs", _range([r["gmres_matvecs"] for r in krylov])),
-            macro("ScaleGmresErrorBound", fmt_sci(max(r["gmres_error_bound"] for r in krylov), 0)),
+            macro("ScaleGmresErrorBound", _upper(max(r["gmres_error_bound"] for r in krylov))),
             macro(
                 "ScaleGmresVsSparse",
-                fmt_sci(max(r["gmres_vs_splu_max_difference"] for r in krylov), 0),
+                _upper(max(r["gmres_vs_splu_max_difference"] for r in krylov)),
             ),
         ]
     table_rows = []
