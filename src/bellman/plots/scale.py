@@ -16,7 +16,7 @@ from matplotlib.axes import Axes
 _STYLE = {
     "dense": {"color": "tab:red", "marker": "s", "label": "dense LU solve"},
     "splu": {"color": "tab:blue", "marker": "o", "label": "sparse LU solve"},
-    "gmres": {"color": "tab:purple", "marker": "^", "label": "GMRES (products with $A$)"},
+    "gmres": {"color": "tab:purple", "marker": "^", "label": "GMRES"},
     "vi": {"color": "tab:green", "marker": "D", "label": "value iteration"},
 }
 
@@ -104,4 +104,4 @@ def plot_scale_costs(
         ax.set_title(title)
         ax.grid(True, which="major", alpha=0.3)
         # Below the axes: the curves fill the plot from corner to corner.
-        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2, frameon=False)
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.24), ncol=1, frameon=False)

@@ -60,7 +60,7 @@ def render(results: dict[str, Any]) -> dict[str, str]:
     if any(b < a - cfg["tol"] for a, b in zip(v_pi, v_pi[1:], strict=False)):
         raise ValueError(f"appendix.tex says v_pi(A) rises with the size, got {v_pi}")
     m = [
-        macro("ScaleGamma", fmt(cfg["gamma"], 2)),
+        macro("ScaleGamma", fmt(cfg["gamma"], 1 if round(cfg["gamma"], 1) == cfg["gamma"] else 2)),
         macro("ScaleTol", fmt_sci(cfg["tol"], 0)),
         macro("ScaleMinSize", fmt_int(rows[0]["size"])),
         macro("ScaleMaxSize", fmt_int(largest["size"])),
@@ -128,11 +128,11 @@ def render(results: dict[str, Any]) -> dict[str, str]:
             "$N$",
             "$S=N^2$",
             "sweeps $T$",
-            r"VI work $TSA$",
+            r"VI work",
             r"$\mathrm{nnz}(L+U)$",
             r"per state",
             r"LU work",
-            r"GMRES prod.",
+            r"GMRES",
             r"dense work",
         ],
         table_rows,
