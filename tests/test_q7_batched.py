@@ -31,21 +31,46 @@ def test_batched_update_equals_scalar_update_bit_for_bit():
         r = rng.choice([0.0, 1.0], size=n).astype(np.float32)
         term, alpha = rng.random(n) < 0.1, np.where(rng.random(n) < 0.2, 0.0, rng.random(n))
         q_learning_update(q_batch, s, a, r, s2, term, alpha, 0.99, out=q_batch, validate=False)
-        q_learning_update(q_batch, mirror[s], 1 - a, r, mirror[s2], term, alpha, 0.99,
-                          out=q_batch, validate=False)
+        q_learning_update(
+            q_batch, mirror[s], 1 - a, r, mirror[s2], term, alpha, 0.99, out=q_batch, validate=False
+        )
         for i in range(n):
-            q_learning_update(q_scalar[i], int(s[i]), int(a[i]), float(r[i]), int(s2[i]),
-                              bool(term[i]), float(alpha[i]), 0.99, out=q_scalar[i])
-            q_learning_update(q_scalar[i], int(mirror[s[i]]), 1 - int(a[i]), float(r[i]),
-                              int(mirror[s2[i]]), bool(term[i]), float(alpha[i]), 0.99,
-                              out=q_scalar[i])
+            q_learning_update(
+                q_scalar[i],
+                int(s[i]),
+                int(a[i]),
+                float(r[i]),
+                int(s2[i]),
+                bool(term[i]),
+                float(alpha[i]),
+                0.99,
+                out=q_scalar[i],
+            )
+            q_learning_update(
+                q_scalar[i],
+                int(mirror[s[i]]),
+                1 - int(a[i]),
+                float(r[i]),
+                int(mirror[s2[i]]),
+                bool(term[i]),
+                float(alpha[i]),
+                0.99,
+                out=q_scalar[i],
+            )
     assert_array_equal(q_batch, q_scalar)  # identical bits, not merely close
 
 
 def test_batched_update_validates_by_default():
     q = np.zeros((3, 4, 2))
-    ok = dict(state=np.zeros(3, int), action=np.zeros(3, int), reward=1.0,
-              next_state=np.zeros(3, int), terminated=False, alpha=0.5, gamma=0.9)
+    ok = dict(
+        state=np.zeros(3, int),
+        action=np.zeros(3, int),
+        reward=1.0,
+        next_state=np.zeros(3, int),
+        terminated=False,
+        alpha=0.5,
+        gamma=0.9,
+    )
     for key, bad, match in [
         ("state", np.array([0, 4, 0]), "state must lie in"),
         ("action", np.array([0, 2, 0]), "action must lie in"),
@@ -70,11 +95,19 @@ def test_two_action_epsilon_greedy_matches_the_general_rule():
 
 
 def _both_drivers(monkeypatch, max_steps: int) -> None:
-    monkeypatch.setattr(cp, "_make_env", lambda: gym.make("CartPole-v1",
-                                                          max_episode_steps=max_steps))
-    monkeypatch.setattr(cb, "_make_vec_env", lambda n: gym.make_vec(
-        "CartPole-v1", num_envs=n, vectorization_mode="vector_entry_point",
-        max_episode_steps=max_steps))
+    monkeypatch.setattr(
+        cp, "_make_env", lambda: gym.make("CartPole-v1", max_episode_steps=max_steps)
+    )
+    monkeypatch.setattr(
+        cb,
+        "_make_vec_env",
+        lambda n: gym.make_vec(
+            "CartPole-v1",
+            num_envs=n,
+            vectorization_mode="vector_entry_point",
+            max_episode_steps=max_steps,
+        ),
+    )
 
 
 def test_autoreset_step_is_neither_learned_nor_counted(monkeypatch):
@@ -83,8 +116,16 @@ def test_autoreset_step_is_neither_learned_nor_counted(monkeypatch):
     # evolves the same whichever way ties break. The vector env's autoreset step has reward 0:
     # learning from it would set some Q(a) = 0 + 0.5 max Q, which the scalar driver never does.
     _both_drivers(monkeypatch, max_steps=3)
-    cfg = cp.CartPoleConfig(**ONE_STATE, gamma=0.5, alpha=Constant(1.0), epsilon=Constant(0.0),
-                            q_init=10.0, n_episodes=4, eval_episodes=0, seeds=(0, 1, 2))
+    cfg = cp.CartPoleConfig(
+        **ONE_STATE,
+        gamma=0.5,
+        alpha=Constant(1.0),
+        epsilon=Constant(0.0),
+        q_init=10.0,
+        n_episodes=4,
+        eval_episodes=0,
+        seeds=(0, 1, 2),
+    )
     scalar = cp.train(cfg, 0)
     for tr in cb.train_batched(cfg):
         assert_array_equal(tr.frames, [3, 3, 3, 3])  # 4 frames would count the reset step
@@ -97,8 +138,16 @@ def test_finished_agents_stop_learning(monkeypatch):
     # (its autoreset, and the other agent's steps); its table must stay what one episode
     # leaves, the hand-computed [4, 6] of test_q7_cartpole's truncation test.
     _both_drivers(monkeypatch, max_steps=3)
-    cfg = cp.CartPoleConfig(**ONE_STATE, gamma=0.5, alpha=Constant(1.0), epsilon=Constant(0.0),
-                            q_init=10.0, n_episodes=1, eval_episodes=0, seeds=(0, 1))
+    cfg = cp.CartPoleConfig(
+        **ONE_STATE,
+        gamma=0.5,
+        alpha=Constant(1.0),
+        epsilon=Constant(0.0),
+        q_init=10.0,
+        n_episodes=1,
+        eval_episodes=0,
+        seeds=(0, 1),
+    )
     for tr in cb.train_batched(cfg):
         assert_array_equal(np.sort(tr.q[0]), [4.0, 6.0])  # as the scalar test computes by hand
         assert_array_equal(tr.frames, [3])
@@ -175,15 +224,26 @@ def test_stop_when_solved_per_agent_and_the_sensitivity_grid(monkeypatch):
     # pole cannot fall in 5 steps).
     _both_drivers(monkeypatch, max_steps=5)
     base = _short_ours()
-    out = cb.sensitivity(base, [(1, 3, 4, 4), (1, 1, 4, 4)], [Constant(0.5)], seeds=(0, 1, 2),
-                         n_episodes=110, progress=False)
+    out = cb.sensitivity(
+        base,
+        [(1, 3, 4, 4), (1, 1, 4, 4)],
+        [Constant(0.5)],
+        seeds=(0, 1, 2),
+        n_episodes=110,
+        progress=False,
+    )
     assert out["n_solved"] == [[0], [0]] and out["median_episodes"] == [[None], [None]]
     assert out["episodes_to_solve"][0][0] == [None, None, None]
     assert out["training_steps"] == [[3 * 110 * 5], [3 * 110 * 5]]
-    monkeypatch.setattr(cb, "episodes_to_solve",
-                        lambda f: cp.episodes_to_solve(f, threshold=3.0))
-    out = cb.sensitivity(base, [(1, 3, 4, 4)], [Constant(0.5), Constant(0.1)], seeds=(0, 1, 2),
-                         n_episodes=110, progress=False)
+    monkeypatch.setattr(cb, "episodes_to_solve", lambda f: cp.episodes_to_solve(f, threshold=3.0))
+    out = cb.sensitivity(
+        base,
+        [(1, 3, 4, 4)],
+        [Constant(0.5), Constant(0.1)],
+        seeds=(0, 1, 2),
+        n_episodes=110,
+        progress=False,
+    )
     assert out["n_solved"] == [[3, 3]] and out["median_episodes"] == [[100.0, 100.0]]
     assert out["training_steps"] == [[3 * 100 * 5, 3 * 100 * 5]]  # each agent stopped at 100
     assert out["alpha_formula"] == ["0.5", "0.1"] and out["bins"] == [[1, 3, 4, 4]]
@@ -199,17 +259,26 @@ def test_median_counts_unsolved_seeds_as_infinite():
     "call, match",
     [
         (lambda: cb.train_batched("ours"), "config must be a CartPoleConfig"),
-        (lambda: cb.evaluate_batched(np.zeros((2, 5, 2)), cp.ours_config().discretizer(), [1]),
-         r"shape \(N, 48, 2\)"),
-        (lambda: cb.evaluate_batched(np.full((1, 48, 2), np.nan),
-                                     cp.ours_config().discretizer(), [1]), "NaN"),
-        (lambda: cb.evaluate_batched(np.zeros((1, 48, 2)), cp.ours_config().discretizer(),
-                                     [1, -2]), "non-negative integers"),
+        (
+            lambda: cb.evaluate_batched(np.zeros((2, 5, 2)), cp.ours_config().discretizer(), [1]),
+            r"shape \(N, 48, 2\)",
+        ),
+        (
+            lambda: cb.evaluate_batched(
+                np.full((1, 48, 2), np.nan), cp.ours_config().discretizer(), [1]
+            ),
+            "NaN",
+        ),
+        (
+            lambda: cb.evaluate_batched(
+                np.zeros((1, 48, 2)), cp.ours_config().discretizer(), [1, -2]
+            ),
+            "non-negative integers",
+        ),
         (lambda: cb.evaluate_batched(np.zeros((1, 48, 2)), "disc", [1]), "CartPoleDiscretizer"),
         (lambda: cb.sensitivity(cp.ours_config(), [], [Constant(0.5)]), "non-empty"),
         (lambda: cb.sensitivity(cp.ours_config(), [(1, 3, 4, 4)], [0.5]), "Schedule"),
-        (lambda: cb.sensitivity(cp.ours_config(), [(1, 3, 4)], [Constant(0.5)]),
-         "sequence of 4"),
+        (lambda: cb.sensitivity(cp.ours_config(), [(1, 3, 4)], [Constant(0.5)]), "sequence of 4"),
     ],
 )
 def test_bad_input_is_refused(call, match):
@@ -226,8 +295,14 @@ def test_sensitivity_heatmap_draws_solved_and_unsolved_cells():
     from bellman.plots.sensitivity import plot_sensitivity
 
     fig, ax = plt.subplots()
-    plot_sensitivity(ax, [[107.0, None], [150.5, 200.0]], [[20, 3], [20, 12]], 20,
-                     ["1x3x4x4", "1x1x4x4"], ["0.5", "0.1"])
+    plot_sensitivity(
+        ax,
+        [[107.0, None], [150.5, 200.0]],
+        [[20, 3], [20, 12]],
+        20,
+        ["1x3x4x4", "1x1x4x4"],
+        ["0.5", "0.1"],
+    )
     texts = sorted(t.get_text() for t in ax.texts)
     assert texts == ["107\n20/20", "150.5\n20/20", "200\n12/20", "unsolved\n3/20"]
     with pytest.raises(ValueError, match="labels must match"):

@@ -108,8 +108,14 @@ def _result_with(episodes):
     """A CartPoleResult whose seeds solve after ``episodes`` (None: not within the budget)."""
     cfg = cp.ours_config(n_episodes=400, seeds=tuple(range(len(episodes))), eval_episodes=0)
     seeds = [
-        cp.SeedResult(i, np.zeros((1, 2)), np.zeros(0, dtype=np.int64), np.zeros(0), k,
-                      None if k is None else 500 * k)
+        cp.SeedResult(
+            i,
+            np.zeros((1, 2)),
+            np.zeros(0, dtype=np.int64),
+            np.zeros(0),
+            k,
+            None if k is None else 500 * k,
+        )
         for i, k in enumerate(episodes)
     ]
     return cp.CartPoleResult(cfg, seeds)

@@ -92,8 +92,11 @@ def test_two_dimensional_batch_matches_one_at_a_time_on_edges_and_infinities():
     # The (n, 4) batch path counts edges by comparison; on values exactly on an edge, just
     # below one and at +-inf it must agree with the scalar bisection and the generic path.
     rng = np.random.default_rng(8)
-    grids = [D, CartPoleDiscretizer((5, 3, 6, 12), (-2, -1, -0.2, -1), (2, 1, 0.2, 1)),
-             CartPoleDiscretizer((1, 1, 1, 1), (0, 0, 0, 0), (0, 0, 0, 0))]
+    grids = [
+        D,
+        CartPoleDiscretizer((5, 3, 6, 12), (-2, -1, -0.2, -1), (2, 1, 0.2, 1)),
+        CartPoleDiscretizer((1, 1, 1, 1), (0, 0, 0, 0), (0, 0, 0, 0)),
+    ]
     for d in grids:
         obs = rng.normal(scale=[2.0, 1.5, 0.2, 1.5], size=(500, 4)).astype(np.float32)
         obs = obs.astype(float)

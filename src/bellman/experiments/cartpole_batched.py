@@ -139,12 +139,22 @@ def train_batched(config: CartPoleConfig, progress: Any = None) -> list[TrainRes
         # Bootstrap unless the pole fell or the cart left: truncation at 500 is not an end.
         # (validate=False: states come from the discretizer, actions from epsilon_greedy and
         # step sizes from the validated schedules, so all lie in range by construction.)
-        q_learning_update(q, state, action, reward, next_state, terminated, alpha, gamma,
-                          out=q, validate=False)
+        q_learning_update(
+            q, state, action, reward, next_state, terminated, alpha, gamma, out=q, validate=False
+        )
         if mirror is not None:  # the reflected transition, equally valid (odd dynamics)
-            q_learning_update(q, mirror[state], n_actions - 1 - action, reward,
-                              mirror[next_state], terminated, alpha, gamma, out=q,
-                              validate=False)
+            q_learning_update(
+                q,
+                mirror[state],
+                n_actions - 1 - action,
+                reward,
+                mirror[next_state],
+                terminated,
+                alpha,
+                gamma,
+                out=q,
+                validate=False,
+            )
         steps += learns
         ended = terminated | truncated
         for i in np.flatnonzero(learns & ended).tolist():
@@ -237,8 +247,7 @@ def evaluate_batched(
     if np.isnan(q).any():
         raise ValueError("q contains NaN")
     seeds = list(seeds)
-    bad = [s for s in seeds if isinstance(s, bool) or not isinstance(s, (int, np.integer))
-           or s < 0]
+    bad = [s for s in seeds if isinstance(s, bool) or not isinstance(s, (int, np.integer)) or s < 0]
     if bad:
         raise ValueError(f"seeds must be non-negative integers, got {bad[:5]}")
     n, e = q.shape[0], len(seeds)

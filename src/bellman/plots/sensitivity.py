@@ -72,13 +72,22 @@ def plot_sensitivity(
         if np.isfinite(v):
             shade = colormap(norm(v))
             light = 0.299 * shade[0] + 0.587 * shade[1] + 0.114 * shade[2] > 0.5
-            ax.text(c, r, f"{v:g}\n{count}", ha="center", va="center", fontsize=8,
-                    color="black" if light else "white")
+            ax.text(
+                c,
+                r,
+                f"{v:g}\n{count}",
+                ha="center",
+                va="center",
+                fontsize=8,
+                color="black" if light else "white",
+            )
         else:
-            ax.add_patch(Rectangle((c - 0.5, r - 0.5), 1, 1, facecolor="0.85", edgecolor="0.5",
-                                   hatch="//", lw=0.0))
-            ax.text(c, r, f"unsolved\n{count}", ha="center", va="center", fontsize=8,
-                    color="black")
+            ax.add_patch(
+                Rectangle(
+                    (c - 0.5, r - 0.5), 1, 1, facecolor="0.85", edgecolor="0.5", hatch="//", lw=0.0
+                )
+            )
+            ax.text(c, r, f"unsolved\n{count}", ha="center", va="center", fontsize=8, color="black")
     ax.set_xticks(range(len(col_labels)), list(col_labels))
     ax.set_yticks(range(len(row_labels)), list(row_labels))
     ax.set_xlabel(col_title)
