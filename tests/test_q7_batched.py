@@ -308,3 +308,17 @@ def test_sensitivity_heatmap_draws_solved_and_unsolved_cells():
     with pytest.raises(ValueError, match="labels must match"):
         plot_sensitivity(ax, [[1.0]], [[1]], 1, ["a", "b"], ["c"])
     plt.close(fig)
+
+
+def test_per_agent_step_sizes_in_one_batch():
+    # alpha = 0 freezes an agent's table at Q0 while its neighbours in the batch learn; the
+    # step-size schedule of each agent is its own.
+    cfg = _short_ours(seeds=(0, 1, 2, 3), n_episodes=5)
+    out = cb.train_batched(cfg, alphas=[Constant(0.0), Constant(0.5), Constant(0.0), Constant(1.0)])
+    q0 = cfg.q_init
+    assert np.all(out[0].q == q0) and np.all(out[2].q == q0)
+    assert np.any(out[1].q != q0) and np.any(out[3].q != q0)
+    with pytest.raises(ValueError, match="one Schedule per seed"):
+        cb.train_batched(cfg, alphas=[Constant(0.5)])
+    with pytest.raises(ValueError, match="one Schedule per seed"):
+        cb.train_batched(cfg, alphas=[0.5, 0.5, 0.5, 0.5])

@@ -85,7 +85,11 @@ def _check_config(config: Any) -> CartPoleConfig:
     return config
 
 
-def train_batched(config: CartPoleConfig, progress: Any = None) -> list[TrainResult]:
+def train_batched(
+    config: CartPoleConfig,
+    progress: Any = None,
+    alphas: Sequence[Schedule] | None = None,
+) -> list[TrainResult]:
     """Train one agent per seed of ``config``, all at once, on the vectorized CartPole-v1.
 
     Agent ``i`` (seed ``config.seeds[i]``) follows the scalar :func:`~bellman.experiments.
@@ -100,6 +104,10 @@ def train_batched(config: CartPoleConfig, progress: Any = None) -> list[TrainRes
         The study's configuration; one agent per entry of ``config.seeds``.
     progress
         Optional tqdm bar, advanced by one per finished training episode of any agent.
+    alphas
+        Optional step-size schedule per agent (one per seed), in place of ``config.alpha``;
+        this lets agents that differ only in their step size share one batch (the
+        sensitivity study).
 
     Returns
     -------
@@ -123,7 +131,16 @@ def train_batched(config: CartPoleConfig, progress: Any = None) -> list[TrainRes
     resetting = np.zeros(n, dtype=bool)  # this step of the sub-env is its autoreset
     frames: list[list[int]] = [[] for _ in range(n)]
     # alpha(t) and epsilon(t) for every episode count t an agent can be at, looked up per step.
-    alpha_of = np.asarray(config.alpha(np.arange(config.n_episodes + 1)), dtype=float)
+    ts = np.arange(config.n_episodes + 1)
+    if alphas is None:
+        alphas = [config.alpha] * n
+    alphas = list(alphas)
+    if len(alphas) != n or not all(isinstance(a, Schedule) for a in alphas):
+        raise ValueError(
+            f"alphas must hold one Schedule per seed ({n}), got {len(alphas)} "
+            f"({sorted({type(a).__name__ for a in alphas})})"
+        )
+    alpha_of = np.stack([np.asarray(a(ts), dtype=float) for a in alphas])  # (agent, episode)
     eps_of = np.asarray(config.epsilon(np.arange(config.n_episodes + 1)), dtype=float)
     flat_q = q.reshape(-1, n_actions)  # row i * S + s is agent i's Q(s, .)
     rows = agents * disc.n_states
@@ -132,7 +149,7 @@ def train_batched(config: CartPoleConfig, progress: Any = None) -> list[TrainRes
     state = disc(obs)
     while active.any():
         learns = active & ~resetting
-        alpha = np.where(learns, alpha_of[episode], 0.0)  # 0: the table stays as it is
+        alpha = np.where(learns, alpha_of[agents, episode], 0.0)  # 0: the table stays as is
         action = epsilon_greedy(flat_q[rows + state], eps_of[episode], rng)
         obs, reward, terminated, truncated, _ = env.step(action)
         next_state = disc(obs)
@@ -301,6 +318,10 @@ def run_batched(config: CartPoleConfig, progress: bool = True) -> CartPoleResult
     return CartPoleResult(config, results)
 
 
+#: In the sensitivity study, column j of the grid trains seeds ``seeds + j * COLUMN_SEED_STRIDE``.
+COLUMN_SEED_STRIDE = 10_000
+
+
 def _median_to_solve(eps: Sequence[int | None]) -> float | None:
     """Median episodes-to-solve, an unsolved seed counting as +infinity; None if infinite."""
     m = float(np.median([math.inf if e is None else float(e) for e in eps]))
@@ -317,9 +338,12 @@ def sensitivity(
 ) -> dict[str, Any]:
     """Episodes-to-solve over a grid of bin counts (rows) and step-size schedules (columns).
 
-    Each cell is ``base`` with its ``bins`` and ``alpha`` replaced, trained batched over
-    ``seeds`` with ``stop_when_solved=True`` and a budget of ``n_episodes`` episodes per seed,
-    without evaluation. Bounds, gamma, epsilon, q_init and mirror are those of ``base``.
+    Each cell is ``base`` with its ``bins`` and ``alpha`` replaced, trained with
+    ``stop_when_solved=True`` and a budget of ``n_episodes`` episodes per seed, without
+    evaluation. Bounds, gamma, epsilon, q_init and mirror are those of ``base``. The cells of
+    one row share one batch (agents may differ in their step size, see :func:`train_batched`),
+    so column ``j`` trains the seeds ``seeds + j * COLUMN_SEED_STRIDE``: as everywhere in the
+    batched trainer, a seed names a member of a batch rather than its own random stream.
 
     Returns
     -------
@@ -343,43 +367,49 @@ def sensitivity(
     if bad:
         raise ValueError(f"alpha_options must be Schedule objects, got {bad!r}")
     seeds = tuple(int(s) for s in seeds)
+    n_seeds, n_cols = len(seeds), len(alpha_options)
+    # One batch per row: column j's agents get the seeds ``seeds + j * COLUMN_SEED_STRIDE``
+    # (a config's seeds must be distinct) and column j's step-size schedule.
+    batch_seeds = tuple(j * COLUMN_SEED_STRIDE + k for j in range(n_cols) for k in seeds)
+    batch_alphas = [a for a in alpha_options for _ in seeds]
     median: list[list[float | None]] = []
     solved: list[list[int]] = []
     per_seed: list[list[list[int | None]]] = []
     used: list[list[int]] = []
     with tqdm(
-        total=len(bins_options) * len(alpha_options),
+        total=len(bins_options),
         desc="sensitivity",
         disable=not progress or None,
         leave=False,
     ) as bar:
         for bins in bins_options:
+            cfg = CartPoleConfig(
+                **{
+                    **_fields(base),
+                    "bins": bins,
+                    "seeds": batch_seeds,
+                    "n_episodes": n_episodes,
+                    "stop_when_solved": True,
+                    "eval_episodes": 0,
+                    "name": f"{base.name} bins={bins}",
+                }
+            )
+            trained = train_batched(cfg, alphas=batch_alphas)
             median.append([]), solved.append([]), per_seed.append([]), used.append([])
-            for alpha in alpha_options:
-                cfg = CartPoleConfig(
-                    **{
-                        **_fields(base),
-                        "bins": bins,
-                        "alpha": alpha,
-                        "seeds": seeds,
-                        "n_episodes": n_episodes,
-                        "stop_when_solved": True,
-                        "eval_episodes": 0,
-                        "name": f"{base.name} bins={bins} alpha={alpha.describe()}",
-                    }
-                )
-                trained = train_batched(cfg)
-                eps = [episodes_to_solve(t.frames) for t in trained]
+            for j in range(n_cols):
+                cell = trained[j * n_seeds : (j + 1) * n_seeds]
+                eps = [episodes_to_solve(t.frames) for t in cell]
                 median[-1].append(_median_to_solve(eps))
                 solved[-1].append(sum(e is not None for e in eps))
                 per_seed[-1].append(eps)
-                used[-1].append(int(sum(int(t.frames.sum()) for t in trained)))
-                bar.update(1)
+                used[-1].append(int(sum(int(t.frames.sum()) for t in cell)))
+            bar.update(1)
     return {
         "bins": [list(b) for b in bins_options],
         "alpha": [a.to_dict() for a in alpha_options],
         "alpha_formula": [a.describe() for a in alpha_options],
         "seeds": list(seeds),
+        "column_seed_stride": COLUMN_SEED_STRIDE,
         "n_episodes": n_episodes,
         "median_episodes": median,
         "n_solved": solved,
