@@ -134,8 +134,12 @@ def _summary_cells(summary: dict[str, Any], budget: int) -> list[str]:
     steps = summary["steps_median"]
     return [
         f"${solve_stat(summary['episodes_median'], budget)}$",
-        f"${solve_stat(summary['episodes_q1'], budget)}$--"
-        f"${solve_stat(summary['episodes_q3'], budget)}$",
+        (
+            f"${solve_stat(summary['episodes_q1'], budget)}$--"
+            f"${solve_stat(summary['episodes_q3'], budget)}$"
+            if summary["episodes_q1"] is not None
+            else "--"
+        ),
         f"${fmt_int(best)}$" if best is not None else "--",
         f"${solve_stat(summary['episodes_worst'], budget, 0)}$",
         f"${fmt_int(round(steps))}$" if steps is not None else "--",
@@ -219,13 +223,8 @@ def _sensitivity_macros(sens: dict[str, Any]) -> list[str]:
         macro("QSevenSensBestMedian", fmt(med[best[0]][best[1]], 1)),
         macro("QSevenSensBestBins", _bins_tex({"bins": sens["bins"][best[0]]})),
         macro("QSevenSensBestAlpha", schedule_tex(sens["alpha"][best[1]])),
-        macro(
-            "QSevenSensRange",
-            "--".join(
-                fmt(v, 1)
-                for v in (min(med[i][j] for i, j in cells), max(med[i][j] for i, j in cells))
-            ),
-        ),
+        macro("QSevenSensMin", fmt(min(med[i][j] for i, j in cells), 1)),
+        macro("QSevenSensMax", fmt(max(med[i][j] for i, j in cells), 1)),
     ]
 
 
