@@ -46,6 +46,7 @@ def save_figure(fig: matplotlib.figure.Figure, name: str) -> Path:
     os.close(fd)
     try:
         fig.savefig(tmp, format="pdf", metadata=_PDF_METADATA)
+        os.chmod(tmp, 0o644)  # mkstemp creates 0600; a build artefact is world-readable
         os.replace(tmp, out)
     except BaseException:
         if os.path.exists(tmp):

@@ -45,6 +45,7 @@ def atomic_write_text(path: Path, text: str) -> bool:
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as handle:
             handle.write(text)
+        os.chmod(tmp, 0o644)  # mkstemp creates 0600; a build artefact is world-readable
         os.replace(tmp, path)
         return True
     except BaseException:
