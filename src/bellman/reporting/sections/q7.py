@@ -117,7 +117,7 @@ def _hyper_table(ours: dict[str, Any], peer: dict[str, Any]) -> str:
     return tabular(
         ["", "ours", "peer (re-implemented)"],
         rows,
-        align="p{0.27\\linewidth}p{0.33\\linewidth}p{0.33\\linewidth}",
+        align="p{0.27\\linewidth}p{0.32\\linewidth}p{0.32\\linewidth}",
     )
 
 
