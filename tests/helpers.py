@@ -1,9 +1,15 @@
-"""Independent reference implementations used by the tests (plain loops, no vectorization)."""
+"""Reference implementations and shared configurations for the tests.
+
+Independent reference implementations (plain loops, no vectorization), and the small
+hand-computable configurations several test files share.
+"""
 
 from __future__ import annotations
 
 import numpy as np
 
+from bellman.experiments.cartpole import CartPoleConfig
+from bellman.learning.schedules import Constant
 from bellman.mdp import FiniteMDP
 
 
@@ -53,3 +59,23 @@ def monte_carlo_returns(
         discount *= mdp.gamma
         states = nxt
     return returns
+
+
+def one_state_cartpole_config(n_episodes: int, seeds: tuple[int, ...]) -> CartPoleConfig:
+    """CartPole with no variable binned (one state), alpha = 1, gamma = 0.5, Q0 = 10, greedy.
+
+    Every update is then computable by hand: ``Q(a) <- R + 0.5 max Q`` (or ``R`` at a
+    termination). No evaluation episodes.
+    """
+    return CartPoleConfig(
+        bins=(1, 1, 1, 1),
+        low=(0, 0, 0, 0),
+        high=(0, 0, 0, 0),
+        gamma=0.5,
+        alpha=Constant(1.0),
+        epsilon=Constant(0.0),
+        q_init=10.0,
+        n_episodes=n_episodes,
+        eval_episodes=0,
+        seeds=seeds,
+    )

@@ -13,8 +13,7 @@ import bellman.experiments.cartpole as cp
 import bellman.experiments.cartpole_batched as cb
 from bellman.learning.q_learning import epsilon_greedy, q_learning_update
 from bellman.learning.schedules import Constant
-
-ONE_STATE = dict(bins=(1, 1, 1, 1), low=(0, 0, 0, 0), high=(0, 0, 0, 0))
+from helpers import one_state_cartpole_config
 
 
 def test_batched_update_equals_scalar_update_bit_for_bit():
@@ -116,16 +115,7 @@ def test_autoreset_step_is_neither_learned_nor_counted(monkeypatch):
     # evolves the same whichever way ties break. The vector env's autoreset step has reward 0:
     # learning from it would set some Q(a) = 0 + 0.5 max Q, which the scalar driver never does.
     _both_drivers(monkeypatch, max_steps=3)
-    cfg = cp.CartPoleConfig(
-        **ONE_STATE,
-        gamma=0.5,
-        alpha=Constant(1.0),
-        epsilon=Constant(0.0),
-        q_init=10.0,
-        n_episodes=4,
-        eval_episodes=0,
-        seeds=(0, 1, 2),
-    )
+    cfg = one_state_cartpole_config(n_episodes=4, seeds=(0, 1, 2))
     scalar = cp.train(cfg, 0)
     for tr in cb.train_batched(cfg):
         assert_array_equal(tr.frames, [3, 3, 3, 3])  # 4 frames would count the reset step
@@ -138,16 +128,7 @@ def test_finished_agents_stop_learning(monkeypatch):
     # (its autoreset, and the other agent's steps); its table must stay what one episode
     # leaves, the hand-computed [4, 6] of test_q7_cartpole's truncation test.
     _both_drivers(monkeypatch, max_steps=3)
-    cfg = cp.CartPoleConfig(
-        **ONE_STATE,
-        gamma=0.5,
-        alpha=Constant(1.0),
-        epsilon=Constant(0.0),
-        q_init=10.0,
-        n_episodes=1,
-        eval_episodes=0,
-        seeds=(0, 1),
-    )
+    cfg = one_state_cartpole_config(n_episodes=1, seeds=(0, 1))
     for tr in cb.train_batched(cfg):
         assert_array_equal(np.sort(tr.q[0]), [4.0, 6.0])  # as the scalar test computes by hand
         assert_array_equal(tr.frames, [3])
@@ -250,9 +231,9 @@ def test_stop_when_solved_per_agent_and_the_sensitivity_grid(monkeypatch):
 
 
 def test_median_counts_unsolved_seeds_as_infinite():
-    assert cb._median_to_solve([100, 120, None]) == 120.0
-    assert cb._median_to_solve([100, None, None]) is None
-    assert cb._median_to_solve([100, 110, 130, None]) == 120.0
+    assert cp.solve_quantile([100, 120, None], 0.5) == 120.0
+    assert cp.solve_quantile([100, None, None], 0.5) is None
+    assert cp.solve_quantile([100, 110, 130, None], 0.5) == 120.0
 
 
 @pytest.mark.parametrize(

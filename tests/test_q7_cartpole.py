@@ -8,9 +8,7 @@ import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 
 import bellman.experiments.cartpole as cp
-from bellman.learning.schedules import Constant
-
-ONE_STATE = dict(bins=(1, 1, 1, 1), low=(0, 0, 0, 0), high=(0, 0, 0, 0))
+from helpers import one_state_cartpole_config
 
 
 class _FallsAtOnce(gym.Env):
@@ -30,16 +28,7 @@ class _FallsAtOnce(gym.Env):
 def test_no_bootstrap_at_termination_in_the_driver(monkeypatch):
     # alpha = 1, Q0 = 10: a terminated step sets Q(s, a) = R = 1 (a bootstrap would give 1 + 10g)
     monkeypatch.setattr(cp, "_make_env", _FallsAtOnce)
-    cfg = cp.CartPoleConfig(
-        **ONE_STATE,
-        gamma=0.5,
-        alpha=Constant(1.0),
-        epsilon=Constant(0.0),
-        q_init=10.0,
-        n_episodes=2,
-        eval_episodes=0,
-        seeds=(0,),
-    )
+    cfg = one_state_cartpole_config(n_episodes=2, seeds=(0,))
     res = cp.train(cfg, 0)
     assert_allclose(np.sort(res.q[0]), [1.0, 1.0], rtol=0, atol=1e-15)
     assert_array_equal(res.frames, [1, 1])
@@ -51,16 +40,7 @@ def test_bootstrap_at_truncation_in_the_driver(monkeypatch):
     # action: 1 + 0.5 * 10 = 6; step 3, the truncated one, still bootstraps: 1 + 0.5 * 6 = 4.
     # Stopping the bootstrap at truncation would leave 1 instead of 4.
     monkeypatch.setattr(cp, "_make_env", lambda: gym.make("CartPole-v1", max_episode_steps=3))
-    cfg = cp.CartPoleConfig(
-        **ONE_STATE,
-        gamma=0.5,
-        alpha=Constant(1.0),
-        epsilon=Constant(0.0),
-        q_init=10.0,
-        n_episodes=1,
-        eval_episodes=0,
-        seeds=(0,),
-    )
+    cfg = one_state_cartpole_config(n_episodes=1, seeds=(0,))
     res = cp.train(cfg, 0)
     assert_array_equal(res.frames, [3])
     assert_allclose(np.sort(res.q[0]), [4.0, 6.0], rtol=0, atol=1e-12)

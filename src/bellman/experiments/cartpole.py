@@ -18,6 +18,7 @@ seeds at or above ``eval_seed_base``, so no evaluation episode starts from a tra
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -204,23 +205,17 @@ class CartPoleResult:
             "n_solved": len(solved),
             "all_solved": len(solved) == len(eps),
         }
-        e = np.asarray([math.inf if x is None else x for x in eps], dtype=float)
-        st = np.asarray([math.inf if x is None else x for x in steps], dtype=float)
-
-        def finite(x: float) -> float | None:
-            return float(x) if math.isfinite(x) else None
-
-        everyone = len(solved) == len(eps)
+        everyone = out["all_solved"]
         out |= {
-            "episodes_median": finite(_quantile_beyond_budget(e, 0.5)),
-            "episodes_q1": finite(_quantile_beyond_budget(e, 0.25)),
-            "episodes_q3": finite(_quantile_beyond_budget(e, 0.75)),
+            "episodes_median": solve_quantile(eps, 0.5),
+            "episodes_q1": solve_quantile(eps, 0.25),
+            "episodes_q3": solve_quantile(eps, 0.75),
             "episodes_best": int(min(solved)) if solved else None,
-            "episodes_worst": int(e.max()) if everyone else None,
-            "episodes_mean": float(e.mean()) if everyone else None,
-            "steps_median": finite(_quantile_beyond_budget(st, 0.5)),
-            "steps_worst": int(st.max()) if everyone else None,
-            "steps_mean": float(st.mean()) if everyone else None,
+            "episodes_worst": int(max(solved)) if everyone else None,
+            "episodes_mean": float(np.mean(solved)) if everyone else None,
+            "steps_median": solve_quantile(steps, 0.5),
+            "steps_worst": int(max(steps)) if everyone else None,
+            "steps_mean": float(np.mean(steps)) if everyone else None,
         }
         out["total_training_steps"] = int(sum(int(s.frames.sum()) for s in self.seeds))
         if self.config.eval_episodes:
@@ -249,18 +244,21 @@ class CartPoleResult:
         }
 
 
-def _quantile_beyond_budget(x: np.ndarray, q: float) -> float:
-    """The linear percentile of numpy, but infinite when it would touch an infinite value.
+def solve_quantile(values: Sequence[int | None], q: float) -> float | None:
+    """The ``q``-quantile of per-seed counts to solve, an unsolved seed (``None``) beyond all.
 
-    ``np.percentile`` interpolates ``inf`` with a finite neighbour to ``nan`` or ``inf``
-    depending on the weights; here any quantile whose interpolation involves an unsolved
-    seed is ``inf`` ("beyond the budget"), and otherwise the usual value.
+    numpy's default (linear) percentile of the solved counts with every unsolved seed counted
+    as infinitely many; ``None`` ("more than the budget") when the interpolation touches an
+    unsolved seed. The median of ``[100, 110, 130, None]`` is ``120.0``; of
+    ``[100, None, None]`` it is ``None``.
     """
-    xs = np.sort(x)
-    pos = q * (xs.size - 1)
+    xs = sorted(math.inf if v is None else float(v) for v in values)
+    if not xs:
+        raise ValueError("solve_quantile needs at least one value")
+    pos = q * (len(xs) - 1)
     lo, hi = math.floor(pos), math.ceil(pos)
     if not (math.isfinite(xs[lo]) and math.isfinite(xs[hi])):
-        return math.inf
+        return None
     return float(xs[lo] + (xs[hi] - xs[lo]) * (pos - lo))
 
 
@@ -504,5 +502,6 @@ __all__ = [
     "ours_config",
     "peer_config",
     "run",
+    "solve_quantile",
     "train",
 ]

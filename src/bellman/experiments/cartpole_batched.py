@@ -39,7 +39,6 @@ lowest index. All agents times all evaluation episodes run as one batch.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from typing import Any
 
@@ -57,6 +56,7 @@ from bellman.experiments.cartpole import (
     TrainResult,
     _fields,
     episodes_to_solve,
+    solve_quantile,
 )
 from bellman.learning.q_learning import epsilon_greedy, greedy_actions, q_learning_update
 from bellman.learning.schedules import Schedule
@@ -322,12 +322,6 @@ def run_batched(config: CartPoleConfig, progress: bool = True) -> CartPoleResult
 COLUMN_SEED_STRIDE = 10_000
 
 
-def _median_to_solve(eps: Sequence[int | None]) -> float | None:
-    """Median episodes-to-solve, an unsolved seed counting as +infinity; None if infinite."""
-    m = float(np.median([math.inf if e is None else float(e) for e in eps]))
-    return m if math.isfinite(m) else None
-
-
 def sensitivity(
     base: CartPoleConfig,
     bins_options: Sequence[tuple[int, int, int, int]],
@@ -399,7 +393,7 @@ def sensitivity(
             for j in range(n_cols):
                 cell = trained[j * n_seeds : (j + 1) * n_seeds]
                 eps = [episodes_to_solve(t.frames) for t in cell]
-                median[-1].append(_median_to_solve(eps))
+                median[-1].append(solve_quantile(eps, 0.5))
                 solved[-1].append(sum(e is not None for e in eps))
                 per_seed[-1].append(eps)
                 used[-1].append(int(sum(int(t.frames.sum()) for t in cell)))
