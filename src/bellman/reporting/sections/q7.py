@@ -347,10 +347,6 @@ def render(results: dict[str, Any]) -> dict[str, str]:
         macro("QSevenThetaDeg", fmt(hp["theta_threshold_degrees"], 0)),
         macro("QSevenXThreshold", fmt(hp["x_threshold"], 1)),
         macro("QSevenSolvedCount", fmt_int(s["n_solved"])),
-        macro("QSevenEvalMin", fmt_int(s["eval_min"])),
-        macro("QSevenEvalMean", fmt(s["eval_mean"], 1)),
-        macro("QSevenEvalSeedsAllFiveHundred", fmt_int(s["eval_seeds_all_500"])),
-        macro("QSevenTotalSteps", fmt_int(s["total_training_steps"])),
         macro("QSevenPeerSeeds", fmt_int(len(peer["seeds"]))),
         macro("QSevenPeerSolvedCount", fmt_int(ps["n_solved"])),
         macro("QSevenPeerEpisodes", fmt_int(peer["hyperparameters"]["n_episodes"])),
@@ -381,11 +377,9 @@ def render(results: dict[str, Any]) -> dict[str, str]:
             macro(f"{prefix}StepsWorst", solve_stat(summ["steps_worst"], steps_budget, 0)),
         ]
         if "eval_min" in summ:
-            m.append(macro(f"{prefix}EvalMinAll", fmt_int(summ["eval_min"])))
-            m.append(macro(f"{prefix}EvalMeanAll", fmt(summ["eval_mean"], 1)))
-            m.append(
-                macro(f"{prefix}EvalSeedsAllFiveHundredAll", fmt_int(summ["eval_seeds_all_500"]))
-            )
+            m.append(macro(f"{prefix}EvalMin", fmt_int(summ["eval_min"])))
+            m.append(macro(f"{prefix}EvalMean", fmt(summ["eval_mean"], 1)))
+            m.append(macro(f"{prefix}EvalSeedsAllFiveHundred", fmt_int(summ["eval_seeds_all_500"])))
             m.append(macro(f"{prefix}EvalSeedsAllTwoHundred", fmt_int(_seeds_at_least(summ, 200))))
     bar = (
         "met"
@@ -399,7 +393,6 @@ def render(results: dict[str, Any]) -> dict[str, str]:
         else "not met"
     )
     m.append(macro("QSevenBarMet", bar))
-    m.append(macro("QSevenAssignmentBarMet", "yes" if s["eval_all_at_least_200"] else "no"))
     for key in cp["ablation_order"]:
         ab = cp["ablation"][key]
         name = "".join(w.capitalize() for w in key.split("_"))
