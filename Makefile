@@ -41,7 +41,7 @@ REPORT_SRC := $(sort $(wildcard report/*.tex report/sections/*.tex))
 # The commit, recorded in a file that changes only when the commit (or cleanliness) does.
 $(shell mkdir -p build && { git rev-parse HEAD 2>/dev/null; git status --porcelain --untracked-files=no 2>/dev/null | sed 's/^/dirty: /'; } > build/.commit.tmp && { cmp -s build/.commit.tmp build/.commit || mv build/.commit.tmp build/.commit; } ; rm -f build/.commit.tmp)
 
-.PHONY: help report test lab clean lock check-reproducible tex-check bench lint venv
+.PHONY: help report test lab clean lock check-reproducible tex-check bench lint venv mutation
 
 help: ## List the targets
 	@echo "Targets (see README.md):"
@@ -109,6 +109,12 @@ report: tex-check build/report.pdf ## Build build/report.pdf (venv, TeX, noteboo
 # --- tests -------------------------------------------------------------------------------------
 test: $(VENV_OK) ## Run every test; ends with one line per homework question
 	$(VPY) -m pytest
+
+# Mutation testing (README "Mutation testing"): not part of `make test` or CI, it takes hours.
+MODULE ?=
+mutation: $(VENV_OK) ## Mutation testing with mutmut (MODULE=learning, learning/td, envs...); kill rates per module and layer
+	@$(VPY) -c 'import mutmut' 2>/dev/null || { echo "ERROR: mutmut is missing from .venv; it is in the dev extra (pip install 'mutmut==3.8.1')"; exit 1; }
+	nice -n 19 $(VPY) tools/mutation_run.py $(MODULE)
 
 lint: $(VENV_OK) ## ruff check and format check
 	$(VPY) -m ruff check src tests

@@ -1,0 +1,228 @@
+"""Run mutmut over src/bellman (or one layer, package or module) and summarise the verdicts.
+
+``python tools/mutation_run.py [MODULE ...]`` (what ``make mutation MODULE=...`` calls):
+
+- no MODULE: every mutant whose verdict is not known yet (mutmut keeps verdicts in ``mutants/``
+  and re-tests a function only when its code or its tests changed);
+- MODULE = a layer (``algorithms``, ``envs``, ``learning``, ``experiments``, ``reporting``,
+  ``other``), a package (``learning``, ``reporting/sections``) or a module (``learning/td``,
+  ``learning.td``, ``src/bellman/learning/td.py``, ``mdp``): every mutant of it, re-tested.
+
+``python tools/mutation_run.py --summary`` only prints the summary of the verdicts on record.
+
+The summary (printed, and written to ``build/mutation/summary.md`` and ``summary.json``) gives
+per module and per layer the mutants killed (including timeouts), survived, and not covered by
+any test, and the kill rate ``killed / (killed + survived + not covered - equivalent)``.
+Surviving mutants listed in ``mutation/equivalent.md`` count as equivalent; a listed mutant whose
+diff no longer matches the one recorded there is reported as stale (the source moved) and is
+counted as a survivor until the list is brought up to date.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import subprocess
+import sys
+from collections import defaultdict
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGE = ROOT / "src" / "bellman"
+EQUIVALENT = ROOT / "mutation" / "equivalent.md"
+OUT = ROOT / "build" / "mutation"
+
+#: The layers the kill-rate goal is stated for, each a list of module-name prefixes.
+LAYERS: dict[str, tuple[str, ...]] = {
+    "algorithms": ("bellman.mdp", "bellman.planning", "bellman.planning_fast"),
+    "envs": ("bellman.envs",),
+    "learning": ("bellman.learning",),
+    "experiments": ("bellman.experiments",),
+    "reporting": ("bellman.reporting",),
+    "other": ("bellman.validation", "bellman.paths"),
+}
+GOAL = 0.90
+
+KILLED = {1, 3, 36, 24, -24, 152, 255}  # a failing test, pytest's internal error, a timeout
+SURVIVED = {0}
+NOT_COVERED = {33, 5}
+
+
+def layer_of(module: str) -> str:
+    for layer, prefixes in LAYERS.items():
+        if any(module == p or module.startswith(p + ".") for p in prefixes):
+            return layer
+    return "other"
+
+
+def module_globs(selector: str) -> list[str]:
+    """The mutmut name patterns selecting ``selector`` (a layer, a package or a module)."""
+    if selector in LAYERS:
+        return [f"{p}.*" for p in LAYERS[selector]]
+    s = selector.strip().removeprefix("src/").removeprefix("bellman/").removeprefix("bellman.")
+    s = s.removesuffix(".py").strip("/").replace("/", ".")
+    target = PACKAGE.joinpath(*s.split("."))
+    if target.is_dir():
+        return [f"bellman.{s}.*"]
+    if target.with_suffix(".py").is_file():
+        return [f"bellman.{s}.x*"]
+    raise SystemExit(
+        f"MODULE must be a layer ({', '.join(LAYERS)}), a package or a module of src/bellman, "
+        f"got {selector!r}"
+    )
+
+
+def mutant_module(name: str) -> str:
+    """``bellman.learning.td.x_f__mutmut_3`` -> ``bellman.learning.td``."""
+    return name.split(".x", 1)[0] if ".x" in name else name.rsplit(".", 1)[0]
+
+
+def load_verdicts() -> dict[str, int | None]:
+    verdicts: dict[str, int | None] = {}
+    for meta in sorted((ROOT / "mutants" / "src").rglob("*.py.meta")):
+        verdicts.update(json.loads(meta.read_text(encoding="utf-8"))["exit_code_by_key"])
+    return verdicts
+
+
+_ENTRY = re.compile(r"^- `(?P<name>bellman\.[^`]+__mutmut_\d+)`")
+_DIFF = re.compile(r"^\s+`(?P<sign>[-+]) (?P<line>.*)`\s*$")
+
+
+def load_equivalent() -> dict[str, list[str]]:
+    """Mutant name -> the changed lines recorded for it (``- old`` / ``+ new``)."""
+    entries: dict[str, list[str]] = {}
+    current = None
+    if not EQUIVALENT.is_file():
+        return entries
+    for line in EQUIVALENT.read_text(encoding="utf-8").splitlines():
+        m = _ENTRY.match(line)
+        if m:
+            current = m.group("name")
+            entries[current] = []
+            continue
+        d = _DIFF.match(line)
+        if d and current is not None:
+            entries[current].append(f"{d.group('sign')} {d.group('line').strip()}")
+        elif not line.startswith(" "):
+            current = None
+    return entries
+
+
+def changed_lines(name: str) -> list[str]:
+    """The lines a mutant removes and adds, stripped (from mutmut's own diff)."""
+    out = subprocess.run(
+        [sys.executable, "-m", "mutmut", "show", name],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=False,
+    ).stdout
+    lines = []
+    for line in out.splitlines():
+        if line.startswith(("---", "+++")) or not line[:1] in "+-":
+            continue
+        lines.append(f"{line[0]} {line[1:].strip()}")
+    return lines
+
+
+def summarise(verdicts: dict[str, int | None]) -> dict:
+    equivalent = load_equivalent()
+    per_module: dict[str, dict[str, int]] = defaultdict(lambda: defaultdict(int))
+    survivors, stale = [], []
+    for name, code in sorted(verdicts.items()):
+        mod = mutant_module(name)
+        row = per_module[mod]
+        if code is None:
+            row["not run"] += 1
+        elif code in KILLED:
+            row["killed"] += 1
+        elif code in SURVIVED or code in NOT_COVERED:
+            kind = "survived" if code in SURVIVED else "not covered"
+            if name in equivalent:
+                if changed_lines(name) == equivalent[name]:
+                    row["equivalent"] += 1
+                    continue
+                stale.append(name)
+            row[kind] += 1
+            survivors.append(name)
+        else:
+            row["other"] += 1  # suspicious, segfault, skipped
+    per_layer: dict[str, dict[str, int]] = defaultdict(lambda: defaultdict(int))
+    for mod, row in per_module.items():
+        for k, v in row.items():
+            per_layer[layer_of(mod)][k] += v
+
+    def rate(row: dict[str, int]) -> float | None:
+        tested = row["killed"] + row["survived"] + row["not covered"] + row["other"]
+        return row["killed"] / tested if tested else None
+
+    return {
+        "modules": {m: dict(r, rate=rate(r)) for m, r in sorted(per_module.items())},
+        "layers": {ly: dict(per_layer[ly], rate=rate(per_layer[ly])) for ly in LAYERS},
+        "survivors": survivors,
+        "stale_equivalent": stale,
+        "goal": GOAL,
+    }
+
+
+def render(summary: dict) -> str:
+    cols = ["killed", "survived", "not covered", "equivalent", "other", "not run"]
+    lines = [
+        "| module | " + " | ".join(cols) + " | killed % |",
+        "|---|" + "---:|" * (len(cols) + 1),
+    ]
+
+    def fmt(name: str, row: dict) -> str:
+        pct = "—" if row["rate"] is None else f"{100 * row['rate']:.1f}"
+        return f"| {name} | " + " | ".join(str(row.get(c, 0)) for c in cols) + f" | {pct} |"
+
+    for mod, row in summary["modules"].items():
+        lines.append(fmt(f"`{mod}`", row))
+    lines += ["", "| layer | " + " | ".join(cols) + " | killed % |", lines[1]]
+    for ly, row in summary["layers"].items():
+        lines.append(fmt(ly, row))
+    below = [
+        ly
+        for ly, r in summary["layers"].items()
+        if ly != "other" and r["rate"] is not None and r["rate"] < GOAL
+    ]
+    lines.append("")
+    lines.append(
+        f"goal {100 * GOAL:.0f}% killed per layer: "
+        + ("met" if not below else "NOT met in " + ", ".join(below))
+        + " (layers with no verdict yet are not judged)"
+    )
+    if summary["stale_equivalent"]:
+        lines.append(
+            "stale entries of mutation/equivalent.md (diff changed): "
+            + ", ".join(summary["stale_equivalent"])
+        )
+    lines.append(f"{len(summary['survivors'])} surviving mutants: `mutmut results` lists them")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("module", nargs="*", help="layers, packages or modules (default: all)")
+    parser.add_argument("--summary", action="store_true", help="only summarise the verdicts")
+    args = parser.parse_args(argv)
+    os.chdir(ROOT)
+    status = 0
+    if not args.summary:
+        globs = [g for sel in args.module for g in module_globs(sel)]
+        cmd = [sys.executable, "-m", "mutmut", "run", "--max-children", "1", *globs]
+        print("+", " ".join(cmd), flush=True)
+        status = subprocess.run(cmd, check=False).returncode
+    summary = summarise(load_verdicts())
+    text = render(summary)
+    OUT.mkdir(parents=True, exist_ok=True)
+    (OUT / "summary.md").write_text(text, encoding="utf-8")
+    (OUT / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+    print(text, end="")
+    return status
+
+
+if __name__ == "__main__":
+    sys.exit(main())
