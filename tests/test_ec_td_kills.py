@@ -69,7 +69,7 @@ def test_ec_lambda_return_batch_equals_plain_at_gamma_below_one(lam, gamma):
 
 
 def test_ec_n_step_td_by_hand_with_discount():
-    """n = 2, gamma = 1/2, alpha = 1/2, S = (0, 1, 2, end=3), R = (1, 2, 4), V = (1, 2, 4, 0).
+    """With n = 2, gamma = 1/2, alpha = 1/2, S = (0, 1, 2, end=3), R = (1, 2, 4), V = (1, 2, 4, 0).
 
     tau = 0: G = 1 + 2/2 + V(2)/4 = 3, V(0) = 1 + (3 - 1)/2 = 2;
     tau = 1: G = 2 + 4/2 (reaches the end) = 4, V(1) = 2 + (4 - 2)/2 = 3;
@@ -97,7 +97,7 @@ def test_ec_monte_carlo_by_hand_with_discount():
 
 
 def test_ec_offline_lambda_return_by_hand():
-    """lambda = 1/2, gamma = 1/2, S = (0, 1, end=2), R = (2, 4), V = (0, 4, 0), alpha = 1/2.
+    """With lambda = 1/2, gamma = 1/2, S = (0, 1, end=2), R = (2, 4), V = (0, 4, 0), alpha = 1/2.
 
     G^lam_1 = 4; G^lam_0 = 2 + (1/2) [(1/2) 4 + (1/2) 4] = 4. Sequential and summed updates
     agree (no revisits): V(0) = 0 + (4 - 0)/2 = 2, V(1) = 4 + (4 - 4)/2 = 4.

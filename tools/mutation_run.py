@@ -121,7 +121,7 @@ def changed_lines(name: str) -> list[str]:
     ).stdout
     lines = []
     for line in out.splitlines():
-        if line.startswith(("---", "+++")) or not line[:1] in "+-":
+        if line.startswith(("---", "+++")) or line[:1] not in ("+", "-"):
             continue
         lines.append(f"{line[0]} {line[1:].strip()}")
     return lines
