@@ -1,0 +1,151 @@
+"""The report's plumbing: LaTeX formatting, the results merge and atomic JSON (mutation testing).
+
+Every expected string is written out by hand from the rule the helper documents; none is a
+copy of a build's output.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import stat
+
+import numpy as np
+import pytest
+
+from bellman.reporting.io import atomic_write_json, atomic_write_text, dumps_json, to_jsonable
+from bellman.reporting.results import merge_fragments
+from bellman.reporting.tex import escape, fmt, fmt_int, fmt_sci, grid_tabular, macro, tabular
+
+
+def test_report_fmt_rounds_to_the_digits_and_never_prints_minus_zero():
+    assert fmt(3.14159) == "3.14"
+    assert fmt(3.14159, 3) == "3.142"
+    assert fmt(2, 0) == "2"
+    assert fmt(-1.005, 1) == "-1.0"
+    assert fmt(-0.004) == "0.00"  # rounds to zero: no "-0.00"
+    assert fmt(-0.0, 1) == "0.0"
+    assert fmt(-0.006) == "-0.01"
+    with pytest.raises(ValueError, match="non-finite"):
+        fmt(float("nan"))
+    with pytest.raises(ValueError, match="non-finite"):
+        fmt(float("-inf"))
+
+
+def test_report_fmt_sci_is_mantissa_times_ten_to_the_exponent():
+    assert fmt_sci(0.0) == "0"
+    assert fmt_sci(12345.0) == "1.23 \\times 10^{4}"
+    assert fmt_sci(12345.0, 0) == "1 \\times 10^{4}"
+    assert fmt_sci(0.00042, 1) == "4.2 \\times 10^{-4}"
+    assert fmt_sci(-5e7, 1) == "-5.0 \\times 10^{7}"
+
+
+def test_report_fmt_int_uses_thin_spaces_between_thousands():
+    assert fmt_int(7) == "7"
+    assert fmt_int(65000) == "65\\,000"
+    assert fmt_int(1234567.0) == "1\\,234\\,567"
+    assert fmt_int(np.int64(-1000)) == "-1\\,000"
+    with pytest.raises(ValueError, match="integer"):
+        fmt_int(2.5)
+
+
+def test_report_macro_is_a_newcommand_of_letters_only():
+    assert macro("QThreeA", "8.79") == "\\newcommand{\\QThreeA}{8.79}\n"
+    for bad in ("Q3", "q_a", "", "Q A"):
+        with pytest.raises(ValueError, match="letters only"):
+            macro(bad, "1")
+
+
+def test_report_escape_each_special_character():
+    assert escape("a_b & 50% $x$ #1 {y} ~ ^ \\") == (
+        "a\\_b \\& 50\\% \\$x\\$ \\#1 \\{y\\} \\textasciitilde{} \\textasciicircum{} "
+        "\\textbackslash{}"
+    )
+    assert escape(3) == "3"
+    assert escape("plain text") == "plain text"
+
+
+def test_report_tabular_layout():
+    out = tabular(["a", "b", "c"], [["1", 2, "$3$"], ["x", "y", "z"]])
+    assert out == (
+        "\\begin{tabular}{lrr}\n\\toprule\na & b & c \\\\\n\\midrule\n"
+        "1 & 2 & $3$ \\\\\nx & y & z \\\\\n\\bottomrule\n\\end{tabular}\n"
+    )
+    out = tabular(None, [["1", "2"]], align="cc")
+    assert out == "\\begin{tabular}{cc}\n\\toprule\n1 & 2 \\\\\n\\bottomrule\n\\end{tabular}\n"
+    assert tabular(["h"], []).startswith("\\begin{tabular}{l}\n")
+    with pytest.raises(ValueError, match="same number of cells"):
+        tabular(["a", "b"], [["1", "2"], ["3"]])
+    with pytest.raises(ValueError, match="same number of cells"):
+        tabular(["a"], [["1", "2"]])
+
+
+def test_report_grid_tabular_layout_and_marks():
+    out = grid_tabular([[1.0, -0.04], [2.25, 3.0]], digits=1, marks={(0, 1): "A"})
+    assert out == (
+        "\\begin{tabular}{|r|r|}\n\\hline\n"
+        "$1.0$ & \\textsuperscript{A}\\,$0.0$ \\\\ \\hline\n"
+        "$2.2$ & $3.0$ \\\\ \\hline\n"
+        "\\end{tabular}\n"
+    )
+    assert "$2.25$" in grid_tabular([[2.25]], digits=2)
+    with pytest.raises(ValueError, match="2-D"):
+        grid_tabular([1.0, 2.0])
+
+
+def test_report_to_jsonable_converts_numpy_recursively():
+    data = {
+        1: np.array([[1, 2], [3, 4]]),
+        "f": np.float32(0.5),
+        "b": np.bool_(True),
+        "t": (np.int64(3), [np.float64(1.25)]),
+        "s": "text",
+        "n": None,
+    }
+    out = to_jsonable(data)
+    assert out == {
+        "1": [[1, 2], [3, 4]],
+        "f": 0.5,
+        "b": True,
+        "t": [3, [1.25]],
+        "s": "text",
+        "n": None,
+    }
+    assert type(out["f"]) is float and type(out["b"]) is bool and type(out["t"][0]) is int
+    with pytest.raises(ValueError, match="non-finite"):
+        to_jsonable({"x": [1.0, float("inf")]})
+    with pytest.raises(ValueError, match="non-finite"):
+        to_jsonable(np.array([np.nan]))
+
+
+def test_report_dumps_json_is_sorted_indented_and_newline_terminated():
+    assert dumps_json({"b": 1, "a": [np.int64(2)]}) == '{\n  "a": [\n    2\n  ],\n  "b": 1\n}\n'
+
+
+def test_report_atomic_writes_rewrite_only_on_change(tmp_path):
+    path = tmp_path / "deep" / "dir" / "x.json"
+    assert atomic_write_json(path, {"a": 1}) is True
+    assert json.loads(path.read_text(encoding="utf-8")) == {"a": 1}
+    assert stat.S_IMODE(os.stat(path).st_mode) == 0o644
+    assert atomic_write_json(path, {"a": 1}) is False
+    assert atomic_write_text(path, "other\n") is True
+    assert path.read_text(encoding="utf-8") == "other\n"
+    assert [p.name for p in path.parent.iterdir()] == ["x.json"]  # no temporary file left
+
+
+def test_report_merge_fragments_deep_merges_and_refuses_a_leaf_set_twice(tmp_path):
+    (tmp_path / "b.json").write_text(json.dumps({"grid": {"v": [1, 2]}, "chain": {"q": 3}}))
+    (tmp_path / "a.json").write_text(json.dumps({"grid": {"gamma": 0.9}}))
+    merged = merge_fragments([tmp_path / "b.json", tmp_path / "a.json"], {"seed": 7})
+    assert merged == {
+        "grid": {"gamma": 0.9, "v": [1, 2]},
+        "chain": {"q": 3},
+        "provenance": {"seed": 7},
+    }
+    assert list(merged["grid"]) == ["gamma", "v"]  # files are merged in sorted order
+    (tmp_path / "c.json").write_text(json.dumps({"grid": {"v": [9]}}))
+    with pytest.raises(ValueError, match="grid.v"):
+        merge_fragments([tmp_path / "a.json", tmp_path / "b.json", tmp_path / "c.json"], {})
+    (tmp_path / "d.json").write_text(json.dumps({"provenance": {"x": 1}}))
+    with pytest.raises(ValueError, match="provenance"):
+        merge_fragments([tmp_path / "d.json"], {})
