@@ -79,3 +79,16 @@ def test_ec_return_arguments_are_checked():
         with pytest.raises(ValueError, match="lambda"):
             check_lambda(bad)
     assert check_lambda(1) == 1.0 and check_lambda(0) == 0.0
+
+
+def test_ec_episode_arrays_are_float_and_one_dimensional():
+    from bellman.learning.returns import check_episode_arrays
+
+    r, v = check_episode_arrays([1, 2], [0, 1, 0])
+    assert r.dtype == float and v.dtype == float
+    with pytest.raises(ValueError, match="shape"):
+        check_episode_arrays([[1.0], [2.0]], [0.0, 0.0, 0.0])  # rewards 2-D, values 1-D
+    with pytest.raises(ValueError, match="shape"):
+        check_episode_arrays([1.0, 2.0], [[0.0], [0.0], [0.0]])
+    with pytest.raises(ValueError, match="finite"):
+        check_episode_arrays([1.0], [0.0, np.inf])
