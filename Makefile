@@ -111,10 +111,12 @@ test: $(VENV_OK) ## Run every test; ends with one line per homework question
 	$(VPY) -m pytest
 
 # Mutation testing (README "Mutation testing"): not part of `make test` or CI, it takes hours.
+# SURVIVORS=1 re-tests only the survivors (and mutants never run) of MODULE.
 MODULE ?=
+SURVIVORS ?=
 mutation: $(VENV_OK) ## Mutation testing with mutmut (MODULE=learning, learning/td, envs...); kill rates per module and layer
 	@$(VPY) -c 'import mutmut' 2>/dev/null || { echo "ERROR: mutmut is missing from .venv; it is in the dev extra (pip install 'mutmut==3.8.1')"; exit 1; }
-	nice -n 19 $(VPY) tools/mutation_run.py $(MODULE)
+	nice -n 19 $(VPY) tools/mutation_run.py $(if $(SURVIVORS),--survivors,) $(MODULE)
 
 lint: $(VENV_OK) ## ruff check and format check
 	$(VPY) -m ruff check src tests

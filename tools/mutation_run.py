@@ -8,7 +8,9 @@
   ``other``), a package (``learning``, ``reporting/sections``) or a module (``learning/td``,
   ``learning.td``, ``src/bellman/learning/td.py``, ``mdp``): every mutant of it, re-tested.
 
-``python tools/mutation_run.py --summary`` only prints the summary of the verdicts on record.
+``--survivors`` re-tests only the mutants of MODULE (or of all modules) that survived, had no
+test or were never run: the cheap way to see what new tests kill. ``--summary`` only prints the
+summary of the verdicts on record.
 
 The summary (printed, and written to ``build/mutation/summary.md`` and ``summary.json``) gives
 per module and per layer the mutants killed (including timeouts), survived, and not covered by
@@ -27,6 +29,7 @@ import re
 import subprocess
 import sys
 from collections import defaultdict
+from fnmatch import fnmatch
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -207,14 +210,29 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("module", nargs="*", help="layers, packages or modules (default: all)")
     parser.add_argument("--summary", action="store_true", help="only summarise the verdicts")
+    parser.add_argument(
+        "--survivors",
+        action="store_true",
+        help="re-test only the mutants of MODULE that survived, had no test or were never run",
+    )
     args = parser.parse_args(argv)
     os.chdir(ROOT)
     status = 0
     if not args.summary:
         globs = [g for sel in args.module for g in module_globs(sel)]
+        if args.survivors:
+            pending = {0, 5, 33, None}
+            globs = [
+                name
+                for name, code in sorted(load_verdicts().items())
+                if code in pending and (not globs or any(fnmatch(name, g) for g in globs))
+            ]
+            if not globs:
+                print("no surviving or pending mutant to re-test")
         cmd = [sys.executable, "-m", "mutmut", "run", "--max-children", "1", *globs]
-        print("+", " ".join(cmd), flush=True)
-        status = subprocess.run(cmd, check=False).returncode
+        print("+", " ".join(cmd[:7]), "..." if len(cmd) > 7 else "", flush=True)
+        if not (args.survivors and not globs):
+            status = subprocess.run(cmd, check=False).returncode
     summary = summarise(load_verdicts())
     text = render(summary)
     OUT.mkdir(parents=True, exist_ok=True)
