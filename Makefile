@@ -111,7 +111,7 @@ test: $(VENV_OK) ## Run every test; ends with one line per homework question
 	$(VPY) -m pytest
 
 # Mutation testing (README "Mutation testing"): not part of `make test` or CI, it takes hours.
-# SURVIVORS=1 re-tests only the survivors (and mutants never run) of MODULE.
+# SURVIVORS=1 re-tests only the survivors (and mutants no test covered) of MODULE.
 MODULE ?=
 SURVIVORS ?=
 mutation: $(VENV_OK) ## Mutation testing with mutmut (MODULE=learning, learning/td, envs...); kill rates per module and layer

@@ -8,8 +8,8 @@
   ``other``), a package (``learning``, ``reporting/sections``) or a module (``learning/td``,
   ``learning.td``, ``src/bellman/learning/td.py``, ``mdp``): every mutant of it, re-tested.
 
-``--survivors`` re-tests only the mutants of MODULE (or of all modules) that survived, had no
-test or were never run: the cheap way to see what new tests kill. ``--summary`` only prints the
+``--survivors`` re-tests only the mutants of MODULE (or of all modules) that survived or had no
+test: the cheap way to see what new tests kill. ``--summary`` only prints the
 summary of the verdicts on record.
 
 The summary (printed, and written to ``build/mutation/summary.md`` and ``summary.json``) gives
@@ -213,7 +213,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--survivors",
         action="store_true",
-        help="re-test only the mutants of MODULE that survived, had no test or were never run",
+        help="re-test only the mutants of MODULE that survived or had no test",
     )
     args = parser.parse_args(argv)
     os.chdir(ROOT)
@@ -221,7 +221,7 @@ def main(argv: list[str] | None = None) -> int:
     if not args.summary:
         globs = [g for sel in args.module for g in module_globs(sel)]
         if args.survivors:
-            pending = {0, 5, 33, None}
+            pending = {0, 5, 33}
             globs = [
                 name
                 for name, code in sorted(load_verdicts().items())
