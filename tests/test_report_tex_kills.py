@@ -89,6 +89,11 @@ def test_report_grid_tabular_layout_and_marks():
         "\\end{tabular}\n"
     )
     assert "$2.25$" in grid_tabular([[2.25]], digits=2)
+    assert (
+        grid_tabular([[2.25]])
+        == "\\begin{tabular}{|r|}\n\\hline\n$2.2$ \\\\ \\hline\n\\end{tabular}\n"
+    )
+    assert fmt(1.2345) == "1.23" and fmt_sci(1234.5) == "1.23 \\times 10^{3}"  # 2 by default
     with pytest.raises(ValueError, match="2-D"):
         grid_tabular([1.0, 2.0])
 
