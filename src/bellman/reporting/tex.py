@@ -7,6 +7,7 @@ report is formatted in one place.
 from __future__ import annotations
 
 import math
+import numbers
 import re
 from collections.abc import Sequence
 from typing import Any
@@ -16,11 +17,30 @@ import numpy as np
 _MACRO_NAME = re.compile(r"^[A-Za-z]+$")
 
 
-def fmt(x: float, digits: int = 2) -> str:
-    """Format a number for LaTeX math: fixed ``digits`` decimals, a proper minus sign, no ``-0``."""
+class TexValueError(ValueError):
+    """A value cannot be typeset as asked.
+
+    ``value`` is the offending value, so the build can name the results key it came from.
+    """
+
+    def __init__(self, message: str, value: Any) -> None:
+        super().__init__(message)
+        self.value = value
+
+
+def _real(x: Any, what: str = "a number") -> float:
+    """``x`` as a finite float; bool, str, None and NaN/inf are refused (``True`` is no 1)."""
+    if isinstance(x, bool | np.bool_) or not isinstance(x, numbers.Real):
+        raise TexValueError(f"cannot typeset {x!r} ({type(x).__name__}) as {what}", x)
     x = float(x)
     if not math.isfinite(x):
-        raise ValueError(f"cannot typeset a non-finite number: {x}")
+        raise TexValueError(f"cannot typeset a non-finite number: {x}", x)
+    return x
+
+
+def fmt(x: float, digits: int = 2) -> str:
+    """Format a number for LaTeX math: fixed ``digits`` decimals, a proper minus sign, no ``-0``."""
+    x = _real(x)
     text = f"{x:.{digits}f}"
     if float(text) == 0.0:
         text = text.lstrip("-")
@@ -29,7 +49,7 @@ def fmt(x: float, digits: int = 2) -> str:
 
 def fmt_sci(x: float, digits: int = 2) -> str:
     """Format a number as ``m \\times 10^{e}`` for LaTeX math."""
-    x = float(x)
+    x = _real(x)
     if x == 0.0:
         return "0"
     mant, exp = f"{x:.{digits}e}".split("e")
@@ -38,8 +58,8 @@ def fmt_sci(x: float, digits: int = 2) -> str:
 
 def fmt_int(x: float) -> str:
     """Format an integer with thin-space thousands separators (``65\\,000``)."""
-    if float(x) != int(x):
-        raise ValueError(f"expected an integer value, got {x}")
+    if _real(x, "an integer") != int(x):
+        raise TexValueError(f"expected an integer value, got {x}", x)
     return f"{int(x):,}".replace(",", "\\,")
 
 
@@ -92,7 +112,10 @@ def grid_tabular(
 
     ``marks`` optionally prefixes cells with a label, e.g. ``{(0, 1): "A"}``.
     """
-    arr = np.asarray(values, dtype=float)
+    raw = np.asarray(values)
+    if raw.dtype.kind not in "iuf":
+        raise TexValueError(f"a value grid must hold numbers, got dtype {raw.dtype}", values)
+    arr = raw.astype(float)
     if arr.ndim != 2:
         raise ValueError(f"a value grid must be 2-D, got shape {arr.shape}")
     marks = marks or {}
