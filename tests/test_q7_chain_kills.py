@@ -34,6 +34,7 @@ def test_q7_environment_steps_are_the_models_transitions(n, left, right):
             assert terminated == bool(mdp.terminal[s2])
             assert truncated is False and info == {}
     assert mdp.state_names == state_names(n)
+    assert env.observation_space.n == n + 1 and env.action_space.n == 2
     assert mdp.action_names == ACTION_NAMES == ("left", "right")
 
 
