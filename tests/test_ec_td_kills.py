@@ -21,6 +21,7 @@ from bellman.learning.td import (
     offline_lambda_return_batch,
     offline_lambda_return_episode,
     pad_episodes,
+    td0_episode,
     td_lambda_episode,
 )
 
@@ -156,3 +157,48 @@ def test_ec_batched_learners_refuse_a_nonzero_terminal_value():
         n_step_td_batch(V, pad_episodes(EPISODES), 2, ALPHAS)
     with pytest.raises(ValueError, match="alphas"):
         offline_lambda_return_batch(_tables(), pad_episodes(EPISODES), 0.5, [0.1, -0.1, 0.2])
+
+
+def test_ec_td0_by_hand_with_discount():
+    """TD(0), gamma = 1/2, alpha = 1: V(0) = 1 + V(1)/2 = 2, then V(1) = 3 + 0 = 3."""
+    out = td0_episode([0.0, 2.0, 0.0], [0, 1, 2], [1.0, 3.0], 1.0, 0.5)
+    assert_allclose(out, [2.0, 3.0, 0.0], rtol=TOL, atol=TOL)
+
+
+def test_ec_integer_tables_are_learned_in_floats():
+    """A table given as integers is copied to floats: the updates are not truncated."""
+    out = td0_episode(np.array([0, 0, 0]), [0, 1, 2], [1.0, 1.0], 0.5)
+    assert out.dtype == float
+    assert_allclose(out, [0.5, 0.5, 0.0], rtol=TOL, atol=TOL)
+    V = np.zeros((3, ALPHAS.size, 4), dtype=np.int64)
+    # n = 1: V(0) = 0 + 1/4 (1 + 0.9 * 0 - 0) = 1/4
+    batched = n_step_td_batch(V, pad_episodes(EPISODES), 1, ALPHAS, 0.9)
+    assert batched.dtype == float and batched[0, 1, 0] == pytest.approx(0.25, abs=1e-12)
+    # V = 0, lambda = 1/2, gamma = 0.9: G_3 = 3, G_2 = 0.5 + 0.45 * 3 = 1.85,
+    # G_1 = -2 + 0.45 * 1.85 = -1.1675, G_0 = 1 + 0.45 * G_1 = 0.474625; V(0) = G_0 / 4
+    batched = offline_lambda_return_batch(V, pad_episodes(EPISODES), 0.5, ALPHAS, 0.9)
+    assert batched.dtype == float
+    assert batched[0, 1, 0] == pytest.approx(0.474625 / 4, abs=1e-12)
+
+
+def test_ec_a_single_episode_can_be_padded():
+    batch = pad_episodes(EPISODES[:1])
+    assert batch.max_length == 4
+    np.testing.assert_array_equal(batch.lengths, [4])
+
+
+@pytest.mark.parametrize(
+    "states, rewards",
+    [
+        ([[0], [1]], [1.0]),  # states 2-D
+        ([0.0, 2.0], [1.0]),  # states not integers
+        ([0, 5], [1.0]),  # beyond the table
+        ([0, 3], [1.0]),  # = S, just beyond
+        ([-1, 2], [1.0]),  # negative
+        ([0, 2, 2], [1.0, 1.0]),  # the terminal state visited at T - 1
+        ([2, 0, 2], [1.0, 1.0]),  # the terminal state visited at 0
+    ],
+)
+def test_ec_malformed_episodes_are_refused(states, rewards):
+    with pytest.raises(ValueError):
+        td0_episode([0.5, 0.5, 0.0], states, rewards, 0.1)
