@@ -202,3 +202,14 @@ def test_ec_a_single_episode_can_be_padded():
 def test_ec_malformed_episodes_are_refused(states, rewards):
     with pytest.raises(ValueError):
         td0_episode([0.5, 0.5, 0.0], states, rewards, 0.1)
+
+
+def test_ec_batched_and_plain_learners_refuse_mis_shaped_input():
+    batch = pad_episodes(EPISODES)
+    for V in (np.zeros((2, ALPHAS.size, 4)), np.zeros((3, 4)), np.zeros((3, 2, 4))):
+        with pytest.raises(ValueError, match="shape"):
+            n_step_td_batch(V, batch, 1, ALPHAS)
+    with pytest.raises(ValueError, match="alpha"):
+        td0_episode([0.0, 0.0], [0, 1], [1.0], "x")
+    with pytest.raises(ValueError, match="values"):
+        td0_episode([[0.0, 0.0]], [0, 1], [1.0], 0.1)
