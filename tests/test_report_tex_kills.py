@@ -154,3 +154,35 @@ def test_report_merge_fragments_deep_merges_and_refuses_a_leaf_set_twice(tmp_pat
     (tmp_path / "d.json").write_text(json.dumps({"provenance": {"x": 1}}))
     with pytest.raises(ValueError, match="provenance"):
         merge_fragments([tmp_path / "d.json"], {})
+
+
+def test_report_atomic_write_renames_a_hidden_temporary_beside_the_target(tmp_path, monkeypatch):
+    """A temporary ``.<name>.<random>.tmp`` beside the target, removed if the rename fails.
+
+    A rename is atomic only within one file system, hence the target's folder.
+    """
+    import bellman.reporting.io as io_module
+
+    seen = []
+    real_replace = os.replace
+
+    def spy(src, dst):
+        seen.append((os.path.dirname(src), os.path.basename(src), dst))
+        return real_replace(src, dst)
+
+    monkeypatch.setattr(io_module.os, "replace", spy)
+    target = tmp_path / "out" / "r.json"
+    atomic_write_text(target, "é\n")
+    (folder, name, dst) = seen[0]
+    assert folder == str(target.parent) and dst == target
+    assert name.startswith(".r.json.") and name.endswith(".tmp")
+    assert target.read_bytes() == "é\n".encode()
+
+    def fail(src, dst):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(io_module.os, "replace", fail)
+    with pytest.raises(OSError, match="disk full"):
+        atomic_write_text(target, "new\n")
+    assert sorted(p.name for p in target.parent.iterdir()) == ["r.json"]
+    assert target.read_text(encoding="utf-8") == "é\n"
