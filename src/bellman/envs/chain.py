@@ -1,7 +1,8 @@
 """The five-state chain of part 7 of the assignment, as a gymnasium environment and as a model.
 
-The drawing of part 7 did not survive conversion of the assignment to text; spec.md fixes the
-chain that stands in for it, and the rewards and length are parameters here.
+The drawing of part 7 did not survive conversion of the assignment to text; the project fixes
+the chain that stands in for it (stated in the report's conventions section), and the
+rewards and length are parameters here.
 """
 
 from __future__ import annotations

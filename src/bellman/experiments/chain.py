@@ -35,7 +35,7 @@ class ChainConfig:
     right_reward: float = 10.0
     """Reward for leaving on the right (right from E)."""
     gamma: float = 0.9
-    """Discount factor (spec.md)."""
+    """Discount factor (the project's convention for the chain)."""
     n_episodes: int = 2000
     """Training episodes."""
     max_steps: int = 100
@@ -101,7 +101,7 @@ class ChainResult:
     greedy: ChainRun
 
     def to_dict(self) -> dict[str, Any]:
-        """The spec.md keys ``chain.*`` and a few more."""
+        """The answer-key entries ``chain.*`` (docs/answer-key.md) and a few more."""
         return {
             "q_star": self.q_star,
             "v_star": self.v_star,

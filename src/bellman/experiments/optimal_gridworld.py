@@ -44,7 +44,7 @@ class OptimalGridworldConfig:
     """Settings of the Q5--Q6 study (every number the notebook shows derives from these)."""
 
     gamma: float = 0.9
-    """Discount of the main results (spec.md: 0.9, the textbook's)."""
+    """Discount of the main results (0.9, the textbook's)."""
     bound_gammas: tuple[float, ...] = (0.5, 0.9, 0.99)
     """Discounts at which the Q5 bound is plotted and the closed forms are checked."""
     tol: float = 1e-10
@@ -89,7 +89,7 @@ class Trajectory:
     """The segment's return plus ``gamma^horizon v*(last cell)``: equals ``v*(start)``."""
 
     def as_dict(self) -> dict[str, Any]:
-        """The JSON form of spec.md (``start``, ``cells``, ``rewards``) plus the extras."""
+        """The answer key's JSON form (``start``, ``cells``, ``rewards``) plus the extras."""
         return {
             "start": list(self.start),
             "cells": [list(c) for c in self.cells],
@@ -170,7 +170,7 @@ class OptimalGridworldResult:
         return {g: float(e[-1]) for g, e in self.vi_errors_by_gamma.items()}
 
     def fragment(self) -> dict[str, Any]:
-        """The ``gridworld`` section of results.json this study owns (see spec.md)."""
+        """The ``gridworld`` section of results.json this study owns (see docs/answer-key.md)."""
         cfg = self.config
         main, out = self.solved["in"], {}
         out["v_star"] = main.v_star

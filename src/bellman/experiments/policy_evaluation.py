@@ -15,8 +15,10 @@ import numpy as np
 from bellman.envs.gridworld import ACTIONS, Gridworld
 from bellman.mdp import (
     FiniteMDP,
+    P_pi,
     deterministic_policy,
     policy_from_probabilities,
+    r_pi,
     uniform_policy,
 )
 from bellman.planning import (
@@ -30,7 +32,7 @@ from bellman.planning import (
 
 @dataclass(frozen=True)
 class PolicyEvaluationConfig:
-    """Configuration of the Q3 study (spec.md fixes every default)."""
+    """Configuration of the Q3 study; every default is the project's convention for Q3."""
 
     gamma: float = 0.9
     """Discount factor of the main results (the textbook's; the assignment leaves it open)."""
@@ -42,13 +44,18 @@ class PolicyEvaluationConfig:
     """Cell at which the recursion is written out term by term (the centre)."""
     gammas: tuple[float, ...] = (0.5, 0.9, 0.99)
     """Discount factors of the sensitivity study."""
+    long_run_gammas: tuple[float, ...] = (0.9, 0.99, 0.999, 0.9999)
+    """Discount factors at which the mean value is set against ``rho / (1 - gamma)``."""
 
 
 def toward_a_policy(world: Gridworld, mdp: FiniteMDP) -> np.ndarray:
-    """A hand-designed deterministic policy: walk to A by the shortest path, then jump.
+    """A hand-designed deterministic policy: north to the top row, then along it toward A.
 
-    North until row 0, then east or west along row 0 to A's column; in A any action jumps
-    (north is taken). It ignores B, so it shows what a simple, sensible plan is worth.
+    North until row 0, then east or west along row 0 toward A's column; in A any action
+    jumps (north is taken). It is written without B in mind, but B lies on its path: from
+    columns east of B the walk west along row 0 enters B (and from B's column the walk north
+    does), so those starts jump to B' and ride B's cycle B' -> north, north -> B forever.
+    :func:`first_jump` reports which special cell each start reaches.
     """
     actions = np.empty(world.n_states, dtype=int)
     for s in range(world.n_states):
@@ -63,6 +70,63 @@ def toward_a_policy(world: Gridworld, mdp: FiniteMDP) -> np.ndarray:
             name = "north"
         actions[s] = ACTIONS.index(name)
     return deterministic_policy(mdp, actions)
+
+
+def first_jump(world: Gridworld, pi: np.ndarray) -> list[list[str]] | None:
+    """For a deterministic ``pi``: the special cell ("A" or "B") each start reaches first.
+
+    Follows the policy's action from every cell with :meth:`Gridworld.step` until it acts in A
+    or B (main interpretation), or until a cell repeats without either (``"none"``, a walk
+    that only bumps the wall). ``None`` if ``pi`` is not deterministic.
+    """
+    pi = np.asarray(pi, dtype=float)
+    if not np.all(np.isclose(pi.max(axis=1), 1.0)):
+        return None
+    out = [["none"] * world.size for _ in range(world.size)]
+    for s in range(world.n_states):
+        cell, seen = world.cell(s), set()
+        while cell not in seen:
+            if cell == world.a or cell == world.b:
+                out[world.cell(s)[0]][world.cell(s)[1]] = "A" if cell == world.a else "B"
+                break
+            seen.add(cell)
+            cell, _ = world.step(cell, ACTIONS[int(np.argmax(pi[world.state(cell)]))])
+    return out
+
+
+def stationary_distribution(mdp: FiniteMDP, pi: np.ndarray) -> np.ndarray:
+    """The stationary distribution ``d`` of the chain that ``pi`` induces on the states.
+
+    Solves ``d^T P_pi = d^T`` with ``sum_s d(s) = 1``: the transposed system
+    ``(P_pi^T - I) d = 0`` with one of its (linearly dependent) rows replaced by the
+    normalisation. Unique when the chain has a single recurrent class, as every chain of
+    the gridworld under a policy with full support has.
+
+    Raises ``ValueError`` if the solution is not a probability vector (several recurrent
+    classes make the system singular or the answer negative).
+    """
+    P = P_pi(mdp, pi)
+    P = np.asarray(P.toarray() if hasattr(P, "toarray") else P, dtype=float)
+    n = P.shape[0]
+    A = P.T - np.eye(n)
+    A[-1, :] = 1.0
+    b = np.zeros(n)
+    b[-1] = 1.0
+    d = np.linalg.solve(A, b)
+    if np.min(d) < -1e-12 or not np.isclose(d.sum(), 1.0, rtol=0, atol=1e-12):
+        raise ValueError(f"pi induces no unique stationary distribution (got {d})")
+    return np.clip(d, 0.0, None)
+
+
+def long_run_average(mdp: FiniteMDP, pi: np.ndarray) -> tuple[np.ndarray, float]:
+    """The stationary distribution ``d`` and the long-run average reward ``rho = d^T r_pi``.
+
+    For a chain with one recurrent class, ``(1 - gamma) v_pi^gamma(s) -> rho`` for every
+    ``s`` as ``gamma -> 1`` (the Abelian limit; Puterman 1994, Thm 8.2.3), so the values
+    grow like ``rho / (1 - gamma)`` with the sign of ``rho``.
+    """
+    d = stationary_distribution(mdp, pi)
+    return d, float(d @ r_pi(mdp, pi))
 
 
 def recursion_terms(
@@ -114,7 +178,10 @@ def run(config: PolicyEvaluationConfig = PolicyEvaluationConfig()) -> dict[str, 
         "uniform": ("uniform random, 1/4 each", uniform),
         "up": ("up-biased: north 0.7, others 0.1", up),
         "north": ("always north", deterministic_policy(mdp, np.zeros(world.n_states, int))),
-        "toward_a": ("hand-designed: walk to A, jump", toward_a_policy(world, mdp)),
+        "toward_a": (
+            "hand-designed: north, then along row 0 toward A",
+            toward_a_policy(world, mdp),
+        ),
         "greedy_uniform": ("greedy on the uniform values", greedy_on_uniform),
     }
     comparison = {}
@@ -127,6 +194,7 @@ def run(config: PolicyEvaluationConfig = PolicyEvaluationConfig()) -> dict[str, 
             "min": float(v.min()),
             "max": float(v.max()),
             "states_above_uniform": int(np.sum(v > v_uniform + 1e-9)),
+            "first_jump": first_jump(world, pi),
             "recursion_residual": float(np.max(np.abs(bellman_expectation(mdp, pi, v) - v))),
         }
 
@@ -142,8 +210,33 @@ def run(config: PolicyEvaluationConfig = PolicyEvaluationConfig()) -> dict[str, 
             ),
         }
 
+    long_run = {}
+    for key, probs in (("uniform", None), ("up", config.up_probabilities)):
+        d, rho = long_run_average(
+            mdp, uniform if probs is None else policy_from_probabilities(mdp, probs)
+        )
+        means = {}
+        for g in config.long_run_gammas:
+            m = world.to_mdp(g)
+            pi = uniform_policy(m) if probs is None else policy_from_probabilities(m, probs)
+            v = policy_evaluation(m, pi)
+            means[f"{g:g}"] = {
+                "gamma": g,
+                "mean": float(v.mean()),
+                "rho_over_one_minus_gamma": rho / (1.0 - g),
+                "scaled_mean": float((1.0 - g) * v.mean()),
+                "min": float(v.min()),
+                "max": float(v.max()),
+            }
+        long_run[key] = {
+            "stationary": world.grid(d),
+            "average_reward": rho,
+            "mean_value_by_gamma": means,
+        }
+
     return {
         "gamma": config.gamma,
+        "long_run": long_run,
         "v_uniform": world.grid(v_uniform),
         "v_up": world.grid(v_up),
         "v_uniform_enter": world.grid(policy_evaluation(mdp_enter, uniform_policy(mdp_enter))),

@@ -1,7 +1,7 @@
 """Fragments written by notebooks, merged into the answer key ``build/results.json``.
 
 Each notebook saves one fragment, ``build/fragments/<notebook>.json``, whose top-level keys
-are the sections of spec.md (``gridworld``, ``chain``, ``cartpole``, ``random_walk``).
+are the answer key's sections (``gridworld``, ``chain``, ``cartpole``, ``random_walk``).
 :func:`merge_fragments` deep-merges them; two fragments that set the same leaf is an error,
 so no notebook can silently overwrite another's answer.
 """

@@ -1,4 +1,10 @@
-"""Q3: value tables, the term-by-term recursion check, the policy comparison, the gamma sweep."""
+"""Q3: value tables, the term-by-term recursion check, the policy comparison, the gamma sweep.
+
+Every sentence of ``report/sections/q3.tex`` that states a property of these numbers is
+decided here (:class:`bellman.reporting.claims.Claims`): the unconditional ones are
+``require``-d (the build refuses when the data contradict them), the rest are worded from
+the data. The log is written to ``claims_q3.json``.
+"""
 
 from __future__ import annotations
 
@@ -7,11 +13,43 @@ from typing import Any
 import numpy as np
 
 from bellman.envs.gridworld import Gridworld
+from bellman.reporting.claims import Claims
 from bellman.reporting.tex import escape, fmt, fmt_int, fmt_sci, grid_tabular, macro, tabular
 
 _WORLD = Gridworld()
 MARKS = {_WORLD.a: "A", _WORLD.a_prime: "A'", _WORLD.b: "B", _WORLD.b_prime: "B'"}
 _NAMES = {"uniform": "Uniform", "up": "Up", "uniform_at_a": "UniformAtA"}
+#: Two solved value vectors count as the same when they agree to this (LU round-off is 1e-14).
+SAME_VALUES_ATOL = 1e-9
+#: The recursion's term sum counts as equal to the solved value when within this.
+ROUNDING_ATOL = 1e-10
+
+
+def _cells(cells: list[tuple[int, int]]) -> str:
+    """``(0,0)``, ``(0,0) and (0,4)``, ``(0,0), (0,2) and (0,4)``."""
+    text = [f"$({r},{c})$" for r, c in cells]
+    return text[0] if len(text) == 1 else ", ".join(text[:-1]) + " and " + text[-1]
+
+
+def _numbers(values: list[int]) -> str:
+    """``1``, ``3 and 4``, ``0, 2 and 4``."""
+    text = [str(v) for v in values]
+    return text[0] if len(text) == 1 else ", ".join(text[:-1]) + " and " + text[-1]
+
+
+def _columns(first: list[list[str]], target: str) -> list[int]:
+    """Columns in which every start reaches ``target`` first (``"A"``, ``"B"`` or ``"none"``)."""
+    grid = np.asarray(first)
+    return [int(c) for c in range(grid.shape[1]) if np.all(grid[:, c] == target)]
+
+
+def _inward(cell: tuple[int, int], n: int) -> tuple[int, int]:
+    """The neighbour of a boundary cell one step toward the centre (diagonal at a corner)."""
+    mid = (n - 1) / 2
+    r, c = cell
+    r2 = r - int(np.sign(r - mid)) if r in (0, n - 1) else r
+    c2 = c - int(np.sign(c - mid)) if c in (0, n - 1) else c
+    return r2, c2
 
 
 def _recursion_table(chk: dict[str, Any]) -> str:
@@ -101,10 +139,6 @@ def render(results: dict[str, Any]) -> dict[str, str]:
             ]
         )
     comp = g["policy_comparison"]
-    best = max(comp, key=lambda k: comp[k]["mean"])
-    m.append(macro("QThreeBestPolicy", escape(comp[best]["label"])))
-    m.append(macro("QThreeBestMean", fmt(comp[best]["mean"], 2)))
-    m.append(macro("QThreeBestAbove", str(comp[best]["states_above_uniform"])))
     m.append(macro("QThreeNorthAbove", str(comp["north"]["states_above_uniform"])))
     m.append(macro("QThreeUpAbove", str(comp["up"]["states_above_uniform"])))
     out["q3_policies.tex"] = tabular(
@@ -140,5 +174,346 @@ def render(results: dict[str, Any]) -> dict[str, str]:
         rows,
         align="llrrrrr",
     )
+    m += _claims(g, c := Claims("q3"))
+    out.update(_long_run_tables(g))
     out["q3_macros.tex"] = "".join(m)
+    out["claims_q3.json"] = c.record()
     return out
+
+
+def _long_run_tables(g: dict[str, Any]) -> dict[str, str]:
+    lr = g["long_run"]
+    rows = []
+    gammas = sorted(lr["uniform"]["mean_value_by_gamma"].values(), key=lambda x: x["gamma"])
+    for row in gammas:
+        key = f"{row['gamma']:g}"
+        up = lr["up"]["mean_value_by_gamma"][key]
+        rows.append(
+            [
+                f"${key}$",
+                f"${fmt(row['mean'], 2)}$",
+                f"${fmt(row['rho_over_one_minus_gamma'], 2)}$",
+                f"${fmt(row['min'], 2)}$",
+                f"${fmt(row['max'], 2)}$",
+                f"${fmt(up['mean'], 2)}$",
+                f"${fmt(up['rho_over_one_minus_gamma'], 2)}$",
+            ]
+        )
+    header = [
+        r"$\gamma$",
+        r"mean $v_{\text{unif}}$",
+        r"$\rho_{\text{unif}}/(1-\gamma)$",
+        r"min $v_{\text{unif}}$",
+        r"max $v_{\text{unif}}$",
+        r"mean $v_{\text{up}}$",
+        r"$\rho_{\text{up}}/(1-\gamma)$",
+    ]
+    d = np.asarray(lr["uniform"]["stationary"], dtype=float)
+    return {
+        "q3_long_run.tex": tabular(header, rows, align="rrrrrrr"),
+        "q3_stationary.tex": grid_tabular(d, digits=3, marks=MARKS),
+    }
+
+
+def _claims(g: dict[str, Any], c: Claims) -> list[str]:
+    """Decide every sentence of q3.tex about these numbers; return the macros they need."""
+    world = _WORLD
+    n = world.size
+    a, b, a_prime = world.a, world.b, world.a_prime
+    v_uni = np.asarray(g["v_uniform"], dtype=float)
+    v_up = np.asarray(g["v_up"], dtype=float)
+    m: list[str] = []
+
+    # "Do these values make sense?" -- the uniform policy.
+    top = tuple(int(i) for i in np.unravel_index(np.argmax(v_uni), v_uni.shape))
+    c.require(
+        "uniform_best_is_a",
+        "under the uniform policy the best cell is A",
+        top == a,
+        argmax=top,
+        a=a,
+    )
+    c.require(
+        "uniform_a_below_ten",
+        "v(A) is worth less than its immediate +10",
+        bool(v_uni[a] < 10),
+        v_a=v_uni[a],
+    )
+    c.require(
+        "uniform_a_prime_negative",
+        "v(A') is negative",
+        bool(v_uni[a_prime] < 0),
+        v_a_prime=v_uni[a_prime],
+    )
+    c.require(
+        "uniform_b_above_five", "B is worth more than its +5", bool(v_uni[b] > 5), v_b=v_uni[b]
+    )
+    m.append(macro("QThreeUniformAtAprime", fmt(v_uni[a_prime], 2)))
+    lo = tuple(int(i) for i in np.unravel_index(np.argmin(v_uni), v_uni.shape))
+    corners = {(0, 0), (0, n - 1), (n - 1, 0), (n - 1, n - 1)}
+    c.require("uniform_worst_is_corner", "the worst cell is a corner", lo in corners, argmin=lo)
+    boundary = [
+        (r, col) for r in range(1, n) for col in range(n) if r == n - 1 or col in (0, n - 1)
+    ]
+    lower = [cell for cell in boundary if v_uni[cell] < v_uni[_inward(cell, n)]]
+    c.require(
+        "uniform_edges_below_inward",
+        "below the top row, every edge cell is worth less than its neighbour toward the centre",
+        len(lower) == len(boundary),
+        lower=len(lower),
+        edge_cells=len(boundary),
+    )
+    m.append(macro("QThreeEdgeCells", fmt_int(len(boundary))))
+
+    # The up-biased policy against the uniform one.
+    gain = v_up > v_uni + SAME_VALUES_ATOL
+    losers = [tuple(int(i) for i in x) for x in np.argwhere(~gain)]
+    m.append(
+        c.word(
+            "QThreeUpGainWords",
+            len(losers) <= 3,
+            "almost everywhere",
+            "in some cells only",
+            losers=len(losers),
+        )
+    )
+    if losers:
+        c.require(
+            "up_losers_top_row",
+            "the cells the up-biased policy does not improve are in "
+            "the top row, where north bumps the wall",
+            all(r == 0 for r, _ in losers),
+            losers=losers,
+        )
+        c.require(
+            "up_losers_not_special",
+            "none of those cells is A or B",
+            a not in losers and b not in losers,
+            losers=losers,
+        )
+        m.append(macro("QThreeUpLosers", _cells(losers)))
+    else:
+        m.append(macro("QThreeUpLosers", "no cell"))
+    c.require(
+        "up_mean_above_uniform",
+        "the up-biased policy has the larger mean value",
+        bool(v_up.mean() > v_uni.mean()),
+        up=v_up.mean(),
+        uniform=v_uni.mean(),
+    )
+
+    # The recursion check.
+    for key in ("uniform", "up", "uniform_at_a"):
+        diff = abs(g["recursion_check"][key]["difference"])
+        c.require(
+            f"recursion_{key}_rounding",
+            "the term sum equals the solved value up to rounding",
+            diff < ROUNDING_ATOL,
+            difference=diff,
+            atol=ROUNDING_ATOL,
+        )
+    m.append(macro("QThreeRoundingTol", fmt_sci(ROUNDING_ATOL, 0)))
+
+    # Other policies.
+    comp = g["policy_comparison"]
+    hand, greedy, north = comp["toward_a"], comp["greedy_uniform"], comp["north"]
+    hand_first = hand["first_jump"]
+    north_first = north["first_jump"]
+    c.require(
+        "hand_is_deterministic",
+        "the hand-designed policy is deterministic",
+        hand_first is not None and north_first is not None,
+    )
+    hand_a, hand_b = _columns(hand_first, "A"), _columns(hand_first, "B")
+    c.require(
+        "hand_columns_split",
+        "every column of the hand-designed policy reaches A or B "
+        "first, the same special cell from every row",
+        len(hand_a) + len(hand_b) == n,
+        to_a=hand_a,
+        to_b=hand_b,
+    )
+    c.require(
+        "hand_reaches_b",
+        "the hand-designed walk enters B from some columns",
+        len(hand_b) > 0,
+        to_b=hand_b,
+    )
+    m.append(macro("QThreeHandAColumns", _numbers(hand_a)))
+    m.append(macro("QThreeHandBColumns", _numbers(hand_b)))
+    m.append(c.word("QThreeHandBColumnsWord", len(hand_b) > 1, "columns", "column", to_b=hand_b))
+    hand_v = np.asarray(hand["values"], dtype=float)
+    gamma = float(g["gamma"])
+    b_cycle = 5.0 / (1.0 - gamma**3)
+    c.require(
+        "hand_b_cycle_value",
+        "v(B) of the hand-designed policy is 5/(1-gamma^3)",
+        bool(abs(hand_v[b] - b_cycle) < SAME_VALUES_ATOL),
+        v_b=hand_v[b],
+        closed_form=b_cycle,
+    )
+    m.append(macro("QThreeHandAtB", fmt(hand_v[b], 2)))
+    na, nb, nnone = (_columns(north_first, t) for t in ("A", "B", "none"))
+    c.require(
+        "north_columns",
+        "always north rides A's cycle in A's column, B's in B's, and "
+        "bumps the wall in every other column",
+        na == [a[1]] and nb == [b[1]] and len(nnone) == n - 2,
+        to_a=na,
+        to_b=nb,
+        to_wall=nnone,
+    )
+    m.append(macro("QThreeNorthWallColumns", _numbers(nnone)))
+    north_v = np.asarray(north["values"], dtype=float)
+    m.append(macro("QThreeNorthWallTop", fmt(north_v[0, nnone[0]], 2)))
+    wall = -1.0 / (1.0 - gamma)
+    c.require(
+        "north_wall_value",
+        "a top-row cell that bumps the wall forever is worth -1/(1-gamma)",
+        bool(np.allclose(north_v[0, nnone], wall, atol=SAME_VALUES_ATOL)),
+        values=north_v[0, nnone],
+        closed_form=wall,
+    )
+    greedy_v = np.asarray(greedy["values"], dtype=float)
+    same = float(np.max(np.abs(greedy_v - hand_v)))
+    c.require(
+        "greedy_equals_hand",
+        "the greedy step's values coincide with the hand-designed policy's in every cell",
+        same < SAME_VALUES_ATOL,
+        max_difference=same,
+    )
+    m.append(macro("QThreeGreedyHandDiff", fmt_sci(same, 0) if same else "0"))
+    best_mean = max(r["mean"] for r in comp.values())
+    c.require(
+        "hand_and_greedy_best",
+        "the hand-designed and the greedy policy have the highest mean value of the policies tried",
+        bool(hand["mean"] >= best_mean - SAME_VALUES_ATOL),
+        hand=hand["mean"],
+        best=best_mean,
+    )
+    m.append(macro("QThreeHandMean", fmt(hand["mean"], 2)))
+    v_star = np.asarray(g["v_star"], dtype=float)
+    star_above = int(np.sum(v_star > hand_v + SAME_VALUES_ATOL))
+    c.require(
+        "hand_not_optimal",
+        "the optimal values exceed the hand-designed policy's somewhere",
+        star_above > 0,
+        cells_above=star_above,
+    )
+    c.require(
+        "hand_never_above_optimal",
+        "no policy beats the optimal values anywhere",
+        bool(np.all(hand_v <= v_star + SAME_VALUES_ATOL)),
+        max_excess=float(np.max(hand_v - v_star)),
+    )
+    m.append(macro("QThreeStarAboveHand", fmt_int(star_above)))
+    above = int(hand["states_above_uniform"])
+    m.append(c.word("QThreeHandAboveWords", above == n * n, "every one", f"{above}", above=above))
+
+    # The alternate interpretation.
+    v_enter = np.asarray(g["v_uniform_enter"], dtype=float)
+    hi = tuple(int(i) for i in np.unravel_index(np.argmax(v_enter), v_enter.shape))
+    c.require(
+        "enter_max_next_to_a",
+        "under the alternate reading the maximum sits next to A",
+        abs(hi[0] - a[0]) + abs(hi[1] - a[1]) == 1,
+        argmax=hi,
+    )
+    c.require(
+        "enter_a_not_max",
+        "A itself is no longer the best cell",
+        bool(v_enter[a] < v_enter.max()),
+        v_a=v_enter[a],
+        max=v_enter.max(),
+    )
+    m.append(macro("QThreeUniformEnterArgMax", f"({hi[0]},{hi[1]})"))
+
+    # How the values move with gamma.
+    sweep = sorted(g["gamma_sweep"].values(), key=lambda r: r["gamma"])
+    small = np.asarray(sweep[0]["v_uniform"], dtype=float)
+    others = np.delete(small.ravel(), [world.state(a), world.state(b)])
+    c.require(
+        "small_gamma_ab_stand_out",
+        "at the smallest gamma A and B are the two best cells",
+        bool(min(small[a], small[b]) > others.max()),
+        v_a=small[a],
+        v_b=small[b],
+        rest_max=others.max(),
+    )
+    m += [
+        macro("QThreeSmallGamma", f"{sweep[0]['gamma']:g}"),
+        macro("QThreeSmallGammaAtA", fmt(small[a], 2)),
+        macro("QThreeSmallGammaAtB", fmt(small[b], 2)),
+        macro("QThreeSmallGammaRestMin", fmt(others.min(), 2)),
+        macro("QThreeSmallGammaRestMax", fmt(others.max(), 2)),
+    ]
+    lr = g["long_run"]
+    rho = float(lr["uniform"]["average_reward"])
+    rho_up = float(lr["up"]["average_reward"])
+    rows = sorted(lr["uniform"]["mean_value_by_gamma"].values(), key=lambda x: x["gamma"])
+    means = [r["mean"] for r in rows]
+    m += [
+        macro("QThreeRhoUniform", fmt(rho, 4)),
+        macro("QThreeRhoUp", fmt(rho_up, 2)),
+        macro(
+            "QThreeRhoSignWord",
+            c.choose("rho_uniform_sign", rho < 0, "negative", "positive", rho=rho),
+        ),
+        macro(
+            "QThreeLongRunDirection",
+            c.choose(
+                "uniform_mean_direction",
+                rho < 0,
+                "falls without bound",
+                "grows without bound",
+                rho=rho,
+            ),
+        ),
+    ]
+    c.require(
+        "up_rho_positive",
+        "the up-biased policy's long-run average reward is positive",
+        rho_up > 0,
+        rho_up=rho_up,
+    )
+    last = rows[-1]
+    c.require(
+        "scaled_mean_tends_to_rho",
+        "(1-gamma) times the mean value approaches rho: within 2% of it at the largest gamma",
+        bool(abs(last["scaled_mean"] - rho) <= 0.02 * abs(rho)),
+        scaled=last["scaled_mean"],
+        rho=rho,
+    )
+    spreads = [r["max"] - r["min"] for r in rows]
+    c.require(
+        "spread_bounded",
+        "the spread max - min stays within a factor 1.5 over the "
+        "gammas of the table while the mean moves by orders of magnitude",
+        bool(max(spreads) <= 1.5 * min(spreads)),
+        spreads=spreads,
+    )
+    c.require(
+        "spread_small_at_largest_gamma",
+        "at the largest gamma the spread is small "
+        "against the common level (below a fifth of |mean|)",
+        bool(spreads[-1] < abs(means[-1]) / 5),
+        spread=spreads[-1],
+        mean=means[-1],
+    )
+    neg = next((r for r in rows if r["mean"] < 0), None)
+    c.require(
+        "uniform_mean_turns_negative",
+        "the uniform policy's mean value is negative at some gamma of the table",
+        neg is not None,
+        means=means,
+    )
+    m += [
+        macro("QThreeSpreadMin", fmt(min(spreads), 1)),
+        macro("QThreeSpreadMax", fmt(max(spreads), 1)),
+        macro("QThreeLongRunGammaMax", f"{last['gamma']:g}"),
+        macro("QThreeLongRunMeanMax", fmt(last["mean"], 1)),
+        macro("QThreeNegGamma", f"{neg['gamma']:g}"),
+        macro("QThreeNegMean", fmt(neg["mean"], 2)),
+        macro("QThreeNegRho", fmt(neg["rho_over_one_minus_gamma"], 2)),
+    ]
+    return m
