@@ -1,4 +1,9 @@
-"""Extra credit: the random-walk studies' parameters, best step sizes and bias/variance tables."""
+"""Extra credit: the random-walk studies' parameters, best step sizes and bias/variance tables.
+
+Every sentence of ``report/sections/ec.tex`` about these numbers is decided here with
+:class:`bellman.reporting.claims.Claims` (log in ``claims_ec.json``): the unconditional ones are
+required, the data-dependent ones worded from the data.
+"""
 
 from __future__ import annotations
 
@@ -6,7 +11,14 @@ from typing import Any
 
 import numpy as np
 
+from bellman.reporting.claims import Claims
 from bellman.reporting.tex import fmt, fmt_int, macro, tabular
+
+#: Sampling noise allowed when a measured squared bias or variance is said to fall or rise
+#: (or to be 0): the bias/variance study's estimates carry about this much Monte Carlo error.
+NOISE_TOL = 2e-3
+#: Relative agreement required between the measured mean episode length and its closed form.
+LENGTH_RTOL = 0.1
 
 _ESTIMATES = {"zero": ("Zero", "$V = 0$"), "perturbed": ("Perturbed", r"$V = v_\pi + \epsilon$"),
               "true": ("True", r"$V = v_\pi$")}  # fmt: skip
@@ -116,7 +128,10 @@ def render(results: dict[str, Any]) -> dict[str, str]:
             macro(f"ECBV{tag}VarOne", fmt(est["n_step"]["variance"][0], 3)),
             macro(f"ECBV{tag}VarMC", fmt(est["lambda_return"]["variance"][-1], 3)),
         ]
+    c = Claims("ec")
+    m += _claims(rw, c)
     return {
+        "claims_ec.json": c.record(),
         "ec_macros.tex": "".join(m),
         "ec_best_alpha_table.tex": _best_table(rw),
         "ec_bias_variance_n_table.tex": _bv_table(bv, "n_step", bcfg["ns"], "$n$"),
@@ -124,3 +139,165 @@ def render(results: dict[str, Any]) -> dict[str, str]:
             bv, "lambda_return", bcfg["lambdas"], r"$\lambda$"
         ),
     }
+
+
+def _monotone(x: Any, rising: bool, tol: float = NOISE_TOL) -> bool:
+    d = np.diff(np.asarray(x, dtype=float))
+    return bool(np.all(d >= -tol) if rising else np.all(d <= tol))
+
+
+def _claims(rw: dict[str, Any], c: Claims) -> list[str]:
+    """Decide every sentence of ec.tex about the random-walk numbers; return their macros."""
+    cfg = rw["config"]
+    bv = rw["bias_variance"]
+    bcfg = bv["config"]
+    est = bv["estimates"]
+    m: list[str] = []
+    n = int(cfg["n_states"])
+    m.append(macro("ECTrueStep", f"2/{n + 1}"))
+
+    # gamma = 1 needs termination with probability one and a finite expected length.
+    centre = (n + 1) // 2
+    expected = centre * (n + 1 - centre)
+    measured = float(rw["mean_episode_length"])
+    c.require(
+        "mean_length_closed_form",
+        "the measured mean episode length agrees with E[T] = c(n+1-c) from the centre state c",
+        abs(measured - expected) <= LENGTH_RTOL * expected,
+        measured=measured,
+        expected=expected,
+    )
+    m += [macro("ECCentre", fmt_int(centre)), macro("ECExpectedLength", fmt_int(expected))]
+
+    # (iii) and (vi): what the bias/variance tables show.
+    for name in ("zero", "perturbed", "true"):
+        e = est[name]
+        for kind in ("n_step", "lambda_return"):
+            c.require(
+                f"{name}_{kind}_bias_falls",
+                f"the measured squared bias of the {kind} target falls as n or lambda grows "
+                f"(V = {name}, within sampling noise)",
+                _monotone(e[kind]["squared_bias"], rising=False),
+                squared_bias=e[kind]["squared_bias"],
+                tol=NOISE_TOL,
+            )
+            c.require(
+                f"{name}_{kind}_mc_unbiased",
+                "the Monte Carlo end has no bias (within sampling noise)",
+                abs(e[kind]["squared_bias"][-1]) <= NOISE_TOL,
+                squared_bias=e[kind]["squared_bias"][-1],
+            )
+        c.require(
+            f"{name}_n_step_variance_rises",
+            f"the variance of G_(t:t+n) rises with n (V = {name})",
+            _monotone(e["n_step"]["variance"], rising=True),
+            variance=e["n_step"]["variance"],
+        )
+    true = est["true"]
+    c.require(
+        "true_no_bias",
+        "with V = v_pi there is no bias at all (within sampling noise)",
+        bool(
+            np.all(np.abs(true["n_step"]["squared_bias"]) <= NOISE_TOL)
+            and np.all(np.abs(true["lambda_return"]["squared_bias"]) <= NOISE_TOL)
+        ),
+        n_step=true["n_step"]["squared_bias"],
+        lambda_return=true["lambda_return"]["squared_bias"],
+    )
+    c.require(
+        "true_lambda_variance_rises",
+        "with V = v_pi the variance of the lambda-return rises with lambda (as proved)",
+        _monotone(true["lambda_return"]["variance"], rising=True),
+        variance=true["lambda_return"]["variance"],
+    )
+    lams = [float(x) for x in bcfg["lambdas"]]
+    ns = [int(x) for x in bcfg["ns"]]
+    # The perturbed estimate: the variance of the lambda-return first falls, then rises.
+    pv = np.asarray(est["perturbed"]["lambda_return"]["variance"], dtype=float)
+    k = int(np.argmin(pv))
+    falls_first = 0 < k < len(pv) - 1
+    m.append(
+        c.word(
+            "ECBVPerturbedVarShape",
+            falls_first,
+            "falls before it rises",
+            "rises from the start",
+            variance=pv,
+        )
+    )
+    m += [
+        macro("ECBVPerturbedVarLambdaZero", fmt(pv[0], 3)),
+        macro("ECBVPerturbedVarMinLambda", _num(lams[k])),
+        macro("ECBVPerturbedVarMin", fmt(pv[k], 3)),
+        macro("ECBVPerturbedVarLambdaOne", fmt(pv[-1], 3)),
+    ]
+    # V = 0: the squared bias of the lambda-return at lambda = 0.5 against lambda = 0.
+    zb = np.asarray(est["zero"]["lambda_return"]["squared_bias"], dtype=float)
+    half = lams.index(0.5) if 0.5 in lams else len(lams) // 2
+    slow = bool(zb[half] > 0.5 * zb[0])
+    m.append(
+        c.word(
+            "ECBVZeroBiasHalfWords",
+            slow,
+            "more than half of it is still there",
+            "less than half of it is left",
+            at_zero=zb[0],
+            at_half=zb[half],
+        )
+    )
+    m += [
+        macro("ECBVZeroLambdaBiasZero", fmt(zb[0], 3)),
+        macro("ECBVHalfLambda", _num(lams[half])),
+        macro("ECBVZeroLambdaBiasHalf", fmt(zb[half], 3)),
+    ]
+    # V = v_pi: slow growth for moderate lambda, steep near 1.
+    tv = np.asarray(true["lambda_return"]["variance"], dtype=float)
+    mid = lams.index(0.8) if 0.8 in lams else len(lams) // 2
+    c.require(
+        "true_variance_slow_then_steep",
+        "with V = v_pi the variance of the lambda-return grows slowly for moderate lambda "
+        "(less than threefold up to lambda = 0.8) and steeply near 1 (more than tenfold after)",
+        bool(tv[mid] < 3 * tv[0] and tv[-1] > 10 * tv[mid]),
+        variance=tv,
+    )
+    m += [
+        macro("ECBVTrueVarLambdaZero", fmt(tv[0], 3)),
+        macro("ECBVMidLambda", _num(lams[mid])),
+        macro("ECBVTrueVarLambdaMid", fmt(tv[mid], 3)),
+        macro("ECBVTrueVarLambdaOne", fmt(tv[-1], 3)),
+    ]
+    # The best n or lambda moves toward one-step targets as the estimate improves.
+    for kind, params in (("n_step", ns), ("lambda_return", lams)):
+        best = [params[int(np.argmin(est[e][kind]["mse"]))] for e in ("zero", "perturbed", "true")]
+        c.require(
+            f"best_{kind}_moves_down",
+            "the n or lambda that minimizes the MSE does not grow as the estimate improves "
+            "(V = 0, perturbed, v_pi)",
+            bool(best[0] >= best[1] >= best[2]),
+            best=best,
+        )
+        c.require(
+            f"best_{kind}_zero_intermediate",
+            "with V = 0 the MSE is lowest at an intermediate n or lambda, neither end",
+            best[0] not in (params[0], params[-1]),
+            best=best[0],
+        )
+    # The learning study: intermediate n and lambda are best; best step size never grows.
+    for kind, key, tag in (("n_step_best", "ns", "N"), ("lambda_return_best", "lambdas", "Lambda")):
+        params = cfg[key]
+        rms = [rw[kind][_key(p)]["rms"] for p in params]
+        alphas = [rw[kind][_key(p)]["alpha"] for p in params]
+        top = int(np.argmin(rms))
+        c.require(
+            f"learning_best_{tag.lower()}_intermediate",
+            "in the learning study an intermediate n (lambda) is best, neither end",
+            0 < top < len(params) - 1,
+            rms=rms,
+        )
+        c.require(
+            f"learning_{tag.lower()}_alpha_never_grows",
+            "the best step size never grows with n (lambda)",
+            _monotone(alphas, rising=False, tol=0.0),
+            alphas=alphas,
+        )
+    return m
