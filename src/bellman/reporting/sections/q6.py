@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from bellman.envs.gridworld import ACTIONS, Gridworld
+from bellman.reporting.claims import Claims
 from bellman.reporting.tex import fmt, fmt_int, fmt_sci, grid_tabular, macro, tabular
 
 _ARROWS = {
@@ -27,6 +28,10 @@ _ARROWS = {
 }
 #: The error/bound ratio is reported where the error is above this (below, round-off dominates).
 RATIO_FLOOR = 1e-6
+#: "The error sits on the bound": their relative gap above RATIO_FLOOR is below this.
+ON_BOUND_RTOL = 1e-2
+#: Round-off allowed when an inequality between computed values is checked.
+ROUNDOFF = 1e-9
 _WORDS = {0.5: "Half", 0.9: "Nine", 0.99: "NinetyNine"}
 
 
@@ -207,7 +212,10 @@ def render(results: dict[str, Any]) -> dict[str, str]:
     m.append(macro("QSixVCornerNEviaA", fmt(via_a, 2)))
     m.append(macro("QSixCornerPowA", fmt_int(closed["in"]["steps_to"]["A"][0][corner[1]] - 1)))
 
+    c = Claims("q6")
+    m += _claims(g, c)
     return {
+        "claims_q6.json": c.record(),
         "q6_macros.tex": "".join(m),
         "q6_vstar_table.tex": grid_tabular(v_star, digits=1, marks=_marks(world_in)),
         "q6_vstar_enter_table.tex": grid_tabular(v_enter, digits=1, marks=_marks(world_enter)),
@@ -218,3 +226,187 @@ def render(results: dict[str, Any]) -> dict[str, str]:
             closed, {"in": g["v_star"], "enter": g["v_star_enter"]}
         ),
     }
+
+
+def _heads_for_b(cf: dict[str, Any], world: Gridworld) -> list[tuple[int, int]]:
+    """Cells (B itself excepted) whose best plan is worth more via B than via A."""
+    va = np.asarray(cf["value_via"]["A"], dtype=float)
+    vb = np.asarray(cf["value_via"]["B"], dtype=float)
+    cells = [tuple(int(i) for i in x) for x in np.argwhere(vb > va + ROUNDOFF)]
+    return [x for x in cells if x != world.b]
+
+
+def _claims(g: dict[str, Any], c: Claims) -> list[str]:
+    """Decide every sentence of q6.tex (and of Q5's bound figure text) about these numbers."""
+    m: list[str] = []
+    tol = float(g["vi_tol"])
+    c.require(
+        "vi_pi_agree",
+        "policy iteration's values agree with value iteration's to the tolerance",
+        bool(max(g["vi_pi_max_diff"], g["vi_pi_max_diff_enter"]) <= tol),
+        main=g["vi_pi_max_diff"],
+        enter=g["vi_pi_max_diff_enter"],
+        tol=tol,
+    )
+    iters = []
+    for key, e in sorted(g["vi_errors_by_gamma"].items(), key=lambda kv: float(kv[0])):
+        gamma = float(key)
+        e = np.asarray(e, dtype=float)
+        t = np.arange(e.size)
+        bound = e[0] * gamma**t
+        c.require(
+            f"error_below_bound_{_gamma_word(key)}",
+            "the error never rises above the bound gamma^t ||V_0 - v*||",
+            bool(np.all(e <= bound * (1 + ROUNDOFF) + ROUNDOFF)),
+            gamma=gamma,
+            worst_excess=float(np.max(e - bound)),
+        )
+        keep = e > RATIO_FLOOR
+        gap = float(np.max(np.abs(e[keep] / bound[keep] - 1.0)))
+        c.require(
+            f"error_on_bound_{_gamma_word(key)}",
+            "the error sits on the bound (relative gap below 1%) while above the floor",
+            gap < ON_BOUND_RTOL,
+            gamma=gamma,
+            gap=gap,
+        )
+        res = np.asarray(g["vi_residuals_by_gamma"][key], dtype=float)
+        estimate = gamma / (1 - gamma) * res
+        c.require(
+            f"a_posteriori_above_error_{_gamma_word(key)}",
+            "the a-posteriori estimate stays above the error",
+            bool(np.all(estimate >= e[1 : res.size + 1] - ROUNDOFF)),
+            gamma=gamma,
+            worst=float(np.min(estimate - e[1 : res.size + 1])),
+        )
+        final = float(g["vi_final_error_by_gamma"][key])
+        c.require(
+            f"final_error_below_tol_{_gamma_word(key)}",
+            "the final error is below the tolerance",
+            final <= tol,
+            gamma=gamma,
+            final=final,
+            tol=tol,
+        )
+        iters.append(int(g["vi_iterations_by_gamma"][key]))
+    c.require(
+        "sweeps_grow_with_gamma",
+        "the sweeps needed grow with gamma",
+        all(a < b for a, b in zip(iters, iters[1:], strict=False)),
+        sweeps=iters,
+    )
+    # Trajectories.
+    v_star = np.asarray(g["v_star"], dtype=float)
+    v_enter = np.asarray(g["v_star_enter"], dtype=float)
+    for name, trajs, v in (
+        ("main", g["trajectories"], v_star),
+        ("enter", g["trajectories_enter"], v_enter),
+    ):
+        rewards = [x for t in trajs for x in t["rewards"]]
+        c.require(
+            f"no_bump_{name}",
+            "no trajectory ever bumps into the edge (no reward -1)",
+            min(rewards) >= 0,
+            min_reward=min(rewards),
+        )
+        worst = max(abs(t["bootstrapped_return"] - v[t["start"][0], t["start"][1]]) for t in trajs)
+        c.require(
+            f"bootstrap_gives_v_{name}",
+            "the discounted rewards plus gamma^H v*(s_H) give back v* of the start",
+            worst < ROUNDOFF,
+            worst=worst,
+        )
+    world, world_enter = Gridworld(), Gridworld(interpretation="enter")
+    cf, cfe = g["closed_forms"]["in"], g["closed_forms"]["enter"]
+    steps_a = np.asarray(cf["steps_to"]["A"])
+    for t in g["trajectories"]:
+        r, col = t["start"]
+        if tuple(t["start"]) in _heads_for_b(cf, world) or tuple(t["start"]) == world.b:
+            continue
+        first = next(i for i, x in enumerate(t["rewards"]) if x > 0) + 1
+        c.require(
+            f"shortest_path_from_{r}_{col}",
+            "every start walks a shortest path to A and collects +10 there",
+            first == int(steps_a[r, col]) and t["rewards"][first - 1] == 10,
+            start=[r, col],
+            first_reward_step=first,
+            shortest=int(steps_a[r, col]),
+        )
+    to_b = _heads_for_b(cf, world)
+    corner = (0, world.size - 1)
+    c.require(
+        "only_corner_heads_for_b",
+        "the corner (0,4) is the only cell (besides B) that heads for B",
+        to_b == [corner],
+        cells=to_b,
+    )
+    to_b_enter = _heads_for_b(cfe, world_enter)
+    right = sorted(
+        (r, col)
+        for r in range(world.size)
+        for col in (world.size - 2, world.size - 1)
+        if (r, col) != world_enter.b
+    )
+    c.require(
+        "enter_right_columns_head_for_b",
+        "in the alternate reading the cells of the two right-hand columns (B excepted) head for "
+        "B, the others for A",
+        sorted(to_b_enter) == right,
+        cells=to_b_enter,
+    )
+    steps = cf["steps"]
+    c.require(
+        "a_cycle_not_twice_b",
+        "A pays twice as much on a cycle that is not twice as long",
+        steps["A'->A"] < 2 * steps["B'->B"],
+        a_cycle=steps["A'->A"],
+        b_cycle=steps["B'->B"],
+    )
+    c.require(
+        "b_prime_as_far_as_a_prime",
+        "B' is as far from A as A' is",
+        steps["B'->A"] == steps["A'->A"],
+        b_prime=steps["B'->A"],
+        a_prime=steps["A'->A"],
+    )
+    gamma = float(g["v_star_gamma"])
+    via_a = np.asarray(cf["value_via"]["A"], dtype=float)[corner]
+    c.require(
+        "corner_b_wins",
+        "at the corner (0,4) going to B beats going round it to A",
+        bool(gamma * v_star[world.b] > via_a + ROUNDOFF),
+        via_b=gamma * v_star[world.b],
+        via_a=via_a,
+    )
+    worth = cf["worth"]
+    c.require(
+        "return_to_b_worth_less",
+        "from B', returning to B is worth less than heading for A",
+        cf["target"]["B"] == "A",
+        target=cf["target"]["B"],
+        worth=worth,
+    )
+    tb = cf["target_by_gamma"]
+    keys = sorted(tb, key=float)
+    c.require(
+        "b_prime_changes_mind",
+        "at the smallest gamma B' heads elsewhere than at the main gamma",
+        tb[keys[0]]["B"] != cf["target"]["B"],
+        by_gamma=tb,
+    )
+    ties = g["policy_star"][world.size - 1][0]
+    c.require(
+        "tie_at_bottom_left",
+        "from (4,0) both north and east are optimal",
+        "north" in ties and "east" in ties,
+        actions=ties,
+    )
+    for name, diff in (("main", cf["max_abs_diff"]), ("enter", cfe["max_abs_diff"])):
+        c.require(
+            f"closed_forms_agree_{name}",
+            "the closed forms agree with value iteration to within the tolerance",
+            bool(diff <= 10 * tol),
+            max_abs_diff=diff,
+            tol=tol,
+        )
+    return m

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from bellman.reporting.claims import Claims
 from bellman.reporting.tex import fmt, fmt_int, fmt_sci, macro, tabular
 
 #: Macro suffix for each fitted growth exponent (``\ScaleExp<suffix>``).
@@ -39,9 +40,8 @@ def _range(values: list[int]) -> str:
 def render(results: dict[str, Any]) -> dict[str, str]:
     """Render ``scale_macros.tex`` and ``scale_table.tex`` from ``results['scale']``.
 
-    ``ValueError`` if the results contradict what appendix.tex says of them: ``v*(A)`` is
-    the same at every size and the uniform policy's ``v_pi(A)`` does not fall as the grid
-    grows (both within the tolerance).
+    :class:`~bellman.reporting.claims.ClaimError` if the results contradict what
+    appendix.tex says of them (``claims_scale.json`` records every decision).
     """
     sc = results["scale"]
     cfg = sc["config"]
@@ -50,15 +50,8 @@ def render(results: dict[str, Any]) -> dict[str, str]:
     dense = [r for r in rows if r["dense_run"]]
     krylov = [r for r in rows if "gmres_matvecs" in r]
     fitted = [r for r in rows if r["size"] >= cfg["fit_min_size"]]
-    v_a = [r["v_star_at_a"] for r in rows]
-    if max(v_a) - min(v_a) > cfg["tol"]:
-        raise ValueError(
-            f"appendix.tex says v*(A) is the same at every size, but it ranges over "
-            f"[{min(v_a)}, {max(v_a)}] (tol {cfg['tol']})"
-        )
-    v_pi = [r["v_uniform_at_a"] for r in rows]
-    if any(b < a - cfg["tol"] for a, b in zip(v_pi, v_pi[1:], strict=False)):
-        raise ValueError(f"appendix.tex says v_pi(A) rises with the size, got {v_pi}")
+    c = Claims("scale")
+    _claims(sc, rows, c)
     m = [
         macro("ScaleGamma", fmt(cfg["gamma"], 1 if round(cfg["gamma"], 1) == cfg["gamma"] else 2)),
         macro("ScaleTol", fmt_sci(cfg["tol"], 0)),
@@ -138,4 +131,80 @@ def render(results: dict[str, Any]) -> dict[str, str]:
         table_rows,
         align="rrrrrrrrr",
     )
-    return {"scale_macros.tex": "".join(m), "scale_table.tex": table}
+    return {
+        "scale_macros.tex": "".join(m),
+        "scale_table.tex": table,
+        "claims_scale.json": c.record(),
+    }
+
+
+def _claims(sc: dict[str, Any], rows: list[dict[str, Any]], c: Claims) -> None:
+    """Decide every sentence of appendix.tex about the scale study's numbers."""
+    cfg = sc["config"]
+    tol = cfg["tol"]
+    v_a = [r["v_star_at_a"] for r in rows]
+    c.require(
+        "v_star_a_constant",
+        "v*(A) is the same at every size",
+        max(v_a) - min(v_a) <= tol,
+        v_star_at_a=v_a,
+        tol=tol,
+    )
+    v_pi = [r["v_uniform_at_a"] for r in rows]
+    c.require(
+        "v_uniform_a_rises",
+        "the uniform policy's v_pi(A) rises with the size (never falls, ends higher)",
+        all(b >= a - tol for a, b in zip(v_pi, v_pi[1:], strict=False)) and v_pi[-1] > v_pi[0],
+        v_uniform_at_a=v_pi,
+    )
+    sweeps = [r["vi_sweeps"] for r in rows]
+    c.require(
+        "sweeps_same_at_every_size",
+        "value iteration needs the same number of sweeps at every size",
+        len(set(sweeps)) == 1,
+        sweeps=sweeps,
+    )
+    p = sc["growth_exponents"]
+    c.require(
+        "vi_work_linear",
+        "value iteration's work and storage grow linearly in S (exponent within 0.05 of 1)",
+        abs(p["vi_work"] - 1) < 0.05 and abs(p["vi_storage"] - 1) < 0.05,
+        vi_work=p["vi_work"],
+        vi_storage=p["vi_storage"],
+    )
+    krylov = [r["gmres_matvecs"] for r in rows if "gmres_matvecs" in r]
+    if krylov:
+        c.require(
+            "gmres_nearly_constant",
+            "GMRES needs nearly the same number of products at every size (within a factor 1.5)",
+            max(krylov) <= 1.5 * min(krylov),
+            matvecs=krylov,
+        )
+    c.require(
+        "lu_superlinear",
+        "sparse LU's fill and work grow faster than linearly",
+        p["splu_factor_nnz"] > 1 and p["splu_work"] > 1,
+        nnz=p["splu_factor_nnz"],
+        work=p["splu_work"],
+    )
+    c.require(
+        "lu_close_to_nested_dissection",
+        "the minimum-degree ordering comes close to the S^(3/2) work of nested dissection "
+        "(exponent within 0.2 of 1.5)",
+        abs(p["splu_work"] - 1.5) < 0.2,
+        work=p["splu_work"],
+    )
+    ratio = [r["splu_work"] / r["vi_work"] for r in rows]
+    c.require(
+        "lu_vi_gap_widens",
+        "the gap between LU's and value iteration's work widens with S",
+        all(b > a for a, b in zip(ratio, ratio[1:], strict=False)),
+        ratio=ratio,
+    )
+    if "gmres_work" in p:
+        c.require(
+            "gmres_work_linear",
+            "GMRES's work grows linearly in S too (exponent within 0.05 of 1)",
+            abs(p["gmres_work"] - 1) < 0.05,
+            gmres_work=p["gmres_work"],
+        )
