@@ -79,3 +79,17 @@ def one_state_cartpole_config(n_episodes: int, seeds: tuple[int, ...]) -> CartPo
         eval_episodes=0,
         seeds=seeds,
     )
+
+
+def parse_macros(tex: str) -> dict[str, str]:
+    r"""``{name: body}`` of every ``\newcommand{\name}{body}`` line a section renderer wrote."""
+    import re
+
+    out = {}
+    for line in tex.splitlines():
+        m = re.fullmatch(r"\\newcommand\{\\([A-Za-z]+)\}\{(.*)\}", line)
+        if m:
+            if m.group(1) in out:
+                raise AssertionError(f"macro \\{m.group(1)} is defined twice")
+            out[m.group(1)] = m.group(2)
+    return out

@@ -1,0 +1,77 @@
+"""The "Answers at a glance" and conventions renderer on a hand-made fixture; claims flipped."""
+
+from __future__ import annotations
+
+import copy
+
+import pytest
+from helpers import parse_macros
+
+from bellman.reporting.claims import ClaimError
+from bellman.reporting.sections import glance
+
+
+@pytest.fixture
+def results() -> dict:
+    return {
+        "gridworld": {"gamma": 0.9},
+        "chain": {
+            "config": {"left_reward": 1.0, "right_reward": 10.0, "gamma": 0.9},
+            "states": ["A", "B"],
+            "actions": ["left", "right"],
+            # q*(A, right) = 0.9 * 10 = 9, q*(A, left) = 1; q*(B, right) = 10, q*(B, left) = 8.1.
+            "q_star": [[1.0, 9.0], [8.1, 10.0], [0.0, 0.0]],
+            "q_learned": [[1.0, 9.0], [8.1, 10.0 - 3e-8], [0.0, 0.0]],
+            "q_error_per_episode": [5.0, 0.5, 3e-8],
+        },
+        "cartpole": {"seeds": [1, 2], "greedy_eval_frames": [[500, 480, 200], [500, 500, 500]]},
+        "random_walk": {"config": {"n_states": 3}, "true_values": [-0.5, 0.0, 0.5]},
+    }
+
+
+def test_glance_render_hand_computed_macros(results):
+    m = parse_macros(glance.render(results)["glance_macros.tex"])
+    assert m["ConvGridSize"] == "5"
+    assert m["ConvA"] == "(0,1)"
+    assert m["ConvBprime"] == "(2,3)"
+    assert m["ConvRewardA"] == "+10"
+    assert m["ConvOffBoard"] == "-1"
+    assert m["ConvActions"] == "north, south, east, west"
+    assert m["ConvChainLast"] == "B"
+    assert m["ConvChainRightReward"] == "+10"
+    assert m["ConvWalkLeft"] == "-0.5"
+    assert m["GlanceChainEpisodes"] == "3"
+    assert m["GlanceChainFinalError"] == "3.0 \\times 10^{-8}"
+    assert m["GlanceChainVerdict"] == "Q-learning recovers $q_*$"
+    assert m["GlanceChainOptimalAction"] == "right"
+    assert m["GlanceCartSeeds"] == "2"
+    assert m["GlanceCartEvalEpisodes"] == "3"
+    assert m["GlanceCartEvalMin"] == "200"
+    assert m["GlanceCartEvalMedian"] == "500"  # median of 200, 480, 500 x 4
+    assert m["GlanceCartEvalMax"] == "500"
+
+
+def test_glance_render_words_follow_the_data(results):
+    r = copy.deepcopy(results)
+    r["chain"]["q_learned"][1][1] = 9.5
+    r["chain"]["q_error_per_episode"][-1] = 0.5
+    m = parse_macros(glance.render(r)["glance_macros.tex"])
+    assert m["GlanceChainVerdict"] == "Q-learning approaches $q_*$"
+
+
+@pytest.mark.parametrize(
+    ("claim", "edit"),
+    [
+        ("chain_error_recorded", lambda r: r["chain"]["q_error_per_episode"].__setitem__(-1, 0.0)),
+        (
+            "chain_optimal_one_direction",
+            lambda r: [r["chain"][k][1].reverse() for k in ("q_star", "q_learned")],
+        ),
+        ("cartpole_eval_per_seed", lambda r: r["cartpole"]["seeds"].append(3)),
+    ],
+)
+def test_glance_render_refuses_a_false_claim(results, claim, edit):
+    r = copy.deepcopy(results)
+    edit(r)
+    with pytest.raises(ClaimError, match=f"glance:{claim} "):
+        glance.render(r)

@@ -1,0 +1,131 @@
+"""Q3's renderer on the study's own output: hand-computed macros, and every claim flipped.
+
+The fixture is ``policy_evaluation.run()`` (25 states, solved in milliseconds). The expected
+values are worked out by hand from the gridworld's definition, not read from the renderer: e.g.
+the hand-designed policy from column 3 goes north into B and then rides B -> B' -> north, north
+-> B, so v(B) = 5 / (1 - 0.9^3) = 5 / 0.271 = 18.45; a top-row cell under always-north bumps
+the wall forever, v = -1 / (1 - 0.9) = -10.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+
+import numpy as np
+import pytest
+from helpers import parse_macros
+from numpy.testing import assert_allclose
+
+from bellman.envs.gridworld import Gridworld
+from bellman.experiments.optimal_gridworld import run as run_optimal
+from bellman.experiments.policy_evaluation import run, stationary_distribution
+from bellman.mdp import FiniteMDP, uniform_policy
+from bellman.reporting.claims import ClaimError
+from bellman.reporting.io import dumps_json
+from bellman.reporting.sections import q3
+
+
+@pytest.fixture(scope="module")
+def results() -> dict:
+    g = json.loads(dumps_json(run()))
+    g["v_star"] = json.loads(dumps_json(run_optimal().fragment()))["v_star"]
+    return {"gridworld": g}
+
+
+def _render(results: dict) -> tuple[dict[str, str], dict]:
+    out = q3.render(results)
+    return parse_macros(out["q3_macros.tex"]), json.loads(out["claims_q3.json"])
+
+
+def test_q3_render_hand_computed_macros(results):
+    m, record = _render(results)
+    assert m["QThreeGamma"] == "0.90"
+    assert m["QThreeCheckCell"] == "(2,2)"
+    assert m["QThreeHandAColumns"] == "0, 1 and 2"
+    assert m["QThreeHandBColumns"] == "3 and 4"
+    assert m["QThreeHandBColumnsWord"] == "columns"
+    assert m["QThreeHandAtB"] == "18.45"  # 5 / (1 - 0.729)
+    assert m["QThreeNorthWallColumns"] == "0, 2 and 4"
+    assert m["QThreeNorthWallTop"] == "-10.00"  # -1 / (1 - 0.9)
+    assert m["QThreeUpLosers"] == "$(0,0)$ and $(0,4)$"
+    assert m["QThreeHandAboveWords"] == "every one"
+    assert m["QThreeRhoSignWord"] == "negative"
+    assert m["QThreeLongRunDirection"] == "falls without bound"
+    assert m["QThreeSmallGamma"] == "0.5"
+    assert m["QThreeEdgeCells"] == "11"  # rows 1-3: 2 edge cells each, row 4: 5
+    assert all(d["holds"] for d in record["claims"] if d["kind"] == "require")
+
+
+def test_q3_stationary_distribution_two_state_chain_by_hand():
+    # Two states, each action: stay with 1 - p (resp. 1 - q), switch with p (resp. q);
+    # d = (q, p) / (p + q).
+    p, q = 0.2, 0.6
+    P = np.array([[[1 - p, p]], [[q, 1 - q]]])
+    mdp = FiniteMDP(P=P, R=np.zeros((2, 1)), gamma=0.9, action_names=("any",))
+    assert_allclose(stationary_distribution(mdp, uniform_policy(mdp)), [0.75, 0.25], atol=1e-12)
+
+
+def test_q3_long_run_average_reward_is_the_limit_of_scaled_values(results):
+    # Independent route: (1 - gamma) v_gamma -> rho; at gamma = 0.9999 the mean is within 2%.
+    lr = results["gridworld"]["long_run"]["uniform"]
+    rho = lr["average_reward"]
+    row = lr["mean_value_by_gamma"]["0.9999"]
+    assert rho < 0
+    assert_allclose(row["scaled_mean"], rho, rtol=0.02)
+    d = np.asarray(lr["stationary"])
+    assert_allclose(d.sum(), 1.0, atol=1e-12)
+    assert np.all(d > 0)
+
+
+def _flip(results: dict, edit) -> dict:
+    r = copy.deepcopy(results)
+    edit(r["gridworld"])
+    return r
+
+
+@pytest.mark.parametrize(
+    ("claim", "edit"),
+    [
+        ("uniform_best_is_a", lambda g: g["v_uniform"][2].__setitem__(2, 99.0)),
+        ("uniform_b_above_five", lambda g: g["v_uniform"][0].__setitem__(3, 4.0)),
+        (
+            "greedy_equals_hand",
+            lambda g: g["policy_comparison"]["greedy_uniform"]["values"][4].__setitem__(4, 0.0),
+        ),
+        (
+            "hand_reaches_b",
+            lambda g: g["policy_comparison"]["toward_a"].__setitem__(
+                "first_jump", [["A"] * 5 for _ in range(5)]
+            ),
+        ),
+        (
+            "uniform_mean_turns_negative",
+            lambda g: g["long_run"].__setitem__("uniform", g["long_run"]["up"]),
+        ),
+        (
+            "enter_max_next_to_a",
+            lambda g: g["v_uniform_enter"][4].__setitem__(4, 99.0),
+        ),
+        (
+            "small_gamma_ab_stand_out",
+            lambda g: g["gamma_sweep"]["0.5"]["v_uniform"][4].__setitem__(4, 50.0),
+        ),
+    ],
+)
+def test_q3_render_refuses_a_false_claim(results, claim, edit):
+    with pytest.raises(ClaimError, match=f"q3:{claim} "):
+        q3.render(_flip(results, edit))
+
+
+def test_q3_render_words_follow_the_data(results):
+    def fewer_above(g):
+        g["policy_comparison"]["toward_a"]["states_above_uniform"] = 20
+
+    m, _ = _render(_flip(results, fewer_above))
+    assert m["QThreeHandAboveWords"] == "20"
+
+
+def test_q3_world_is_the_one_the_renderer_marks():
+    w = Gridworld()
+    assert q3.MARKS == {w.a: "A", w.a_prime: "A'", w.b: "B", w.b_prime: "B'"}
