@@ -10,19 +10,23 @@ import copy
 import json
 
 import pytest
-from helpers import parse_macros
 
 from bellman.reporting.claims import ClaimError
 from bellman.reporting.sections import ec
+from helpers import parse_macros
 
 
 def _est(nb, nv, lb, lv):
     return {
-        "n_step": {"squared_bias": nb, "variance": nv, "mse": [a + b for a, b in zip(nb, nv)]},
+        "n_step": {
+            "squared_bias": nb,
+            "variance": nv,
+            "mse": [a + b for a, b in zip(nb, nv, strict=True)],
+        },
         "lambda_return": {
             "squared_bias": lb,
             "variance": lv,
-            "mse": [a + b for a, b in zip(lb, lv)],
+            "mse": [a + b for a, b in zip(lb, lv, strict=True)],
         },
     }
 
@@ -65,16 +69,22 @@ def results() -> dict:
                 "true_values": [-0.5, 0.0, 0.5],
                 "estimates": {
                     "zero": _est(
-                        [0.2, 0.1, 0.0], [0.02, 0.05, 0.3],
-                        [0.2, 0.15, 0.1, 0.0], [0.02, 0.03, 0.05, 0.3],
+                        [0.2, 0.1, 0.0],
+                        [0.02, 0.05, 0.3],
+                        [0.2, 0.15, 0.1, 0.0],
+                        [0.02, 0.03, 0.05, 0.3],
                     ),
                     "perturbed": _est(
-                        [0.05, 0.02, 0.0], [0.1, 0.15, 0.3],
-                        [0.05, 0.03, 0.01, 0.0], [0.1, 0.06, 0.04, 0.3],
+                        [0.05, 0.02, 0.0],
+                        [0.1, 0.15, 0.3],
+                        [0.05, 0.03, 0.01, 0.0],
+                        [0.1, 0.06, 0.04, 0.3],
                     ),
                     "true": _est(
-                        [0.0, 0.0, 0.0], [0.01, 0.02, 0.3],
-                        [0.0, 0.0, 0.0, 0.0], [0.01, 0.015, 0.02, 0.3],
+                        [0.0, 0.0, 0.0],
+                        [0.01, 0.02, 0.3],
+                        [0.0, 0.0, 0.0, 0.0],
+                        [0.01, 0.015, 0.02, 0.3],
                     ),
                 },  # fmt: skip
             },
@@ -132,20 +142,25 @@ def _set(path, value):
         ("mean_length_closed_form", _set(["mean_episode_length"], 8.0)),
         (
             "zero_n_step_bias_falls",
-            _set(["bias_variance", "estimates", "zero", "n_step", "squared_bias"],
-                 [0.2, 0.25, 0.0]),
+            _set(
+                ["bias_variance", "estimates", "zero", "n_step", "squared_bias"], [0.2, 0.25, 0.0]
+            ),
         ),
         (
             "true_lambda_variance_rises",
-            _set(["bias_variance", "estimates", "true", "lambda_return", "variance"],
-                 [0.01, 0.005, 0.02, 0.3]),
+            _set(
+                ["bias_variance", "estimates", "true", "lambda_return", "variance"],
+                [0.01, 0.005, 0.02, 0.3],
+            ),
         ),
         ("learning_n_alpha_never_grows", _set(["n_step_best", "4", "alpha"], 0.6)),
         ("learning_best_n_intermediate", _set(["n_step_best", "1", "rms"], 0.1)),
         (
             "true_no_bias",
-            _set(["bias_variance", "estimates", "true", "n_step", "squared_bias"],
-                 [0.004, 0.003, 0.001]),
+            _set(
+                ["bias_variance", "estimates", "true", "n_step", "squared_bias"],
+                [0.004, 0.003, 0.001],
+            ),
         ),
     ],  # fmt: skip
 )

@@ -5,10 +5,10 @@ from __future__ import annotations
 import copy
 
 import pytest
-from helpers import parse_macros
 
 from bellman.reporting.claims import ClaimError
 from bellman.reporting.sections import glance
+from helpers import parse_macros
 
 
 @pytest.fixture

@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-from helpers import parse_macros
-
 from bellman.reporting.sections import provenance
+from helpers import parse_macros
 
 
 def _record(dirty: bool) -> dict:

@@ -14,7 +14,6 @@ import json
 
 import numpy as np
 import pytest
-from helpers import parse_macros
 from numpy.testing import assert_allclose
 
 from bellman.envs.gridworld import Gridworld
@@ -24,6 +23,7 @@ from bellman.mdp import FiniteMDP, uniform_policy
 from bellman.reporting.claims import ClaimError
 from bellman.reporting.io import dumps_json
 from bellman.reporting.sections import q3
+from helpers import parse_macros
 
 
 @pytest.fixture(scope="module")

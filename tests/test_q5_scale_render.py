@@ -11,10 +11,10 @@ import copy
 import json
 
 import pytest
-from helpers import parse_macros
 
 from bellman.reporting.claims import ClaimError
 from bellman.reporting.sections import scale
+from helpers import parse_macros
 
 
 def _row(n, lu_work, matvecs, v_pi, dense):

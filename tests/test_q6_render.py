@@ -11,12 +11,12 @@ import copy
 import json
 
 import pytest
-from helpers import parse_macros
 
 from bellman.experiments.optimal_gridworld import run
 from bellman.reporting.claims import ClaimError
 from bellman.reporting.io import dumps_json
 from bellman.reporting.sections import q6
+from helpers import parse_macros
 
 
 @pytest.fixture(scope="module")

@@ -40,7 +40,6 @@ def _conventions(results: dict[str, Any]) -> list[str]:
     m = [
         macro("ConvGridSize", fmt_int(world.size)),
         macro("ConvGridStates", fmt_int(world.n_states)),
-        macro("ConvGridLast", fmt_int(world.size - 1)),
         macro("ConvA", _cell(world.a)),
         macro("ConvAprime", _cell(world.a_prime)),
         macro("ConvB", _cell(world.b)),
@@ -123,14 +122,12 @@ def _glance(results: dict[str, Any], c: Claims) -> list[str]:
         seeds=len(cp["seeds"]),
         evaluations=len(frames),
     )
-    per_seed = np.array([np.median(f) for f in frames])
     m += [
         macro("GlanceCartSeeds", fmt_int(len(cp["seeds"]))),
         macro("GlanceCartEvalEpisodes", fmt_int(int(flat.size // max(len(frames), 1)))),
         macro("GlanceCartEvalMin", fmt_int(int(flat.min()))),
         macro("GlanceCartEvalMedian", fmt(float(np.median(flat)), 0)),
         macro("GlanceCartEvalMax", fmt_int(int(flat.max()))),
-        macro("GlanceCartSeedMedianMin", fmt(float(per_seed.min()), 0)),
     ]
     return m
 

@@ -164,9 +164,6 @@ def render(results: dict[str, Any]) -> dict[str, str]:
     m.append(macro("QSixHorizon", fmt_int(g["trajectory_horizon"])))
     m.append(macro("QSixSeed", str(int(g["trajectory_seed"]))))
     m.append(macro("QSixNStarts", fmt_int(len(g["trajectories"]))))
-    errors = np.asarray(g["vi_errors"], dtype=float)
-    m.append(macro("QSixErrorZero", fmt(errors[0], 2)))
-    m.append(macro("QSixFinalError", fmt_sci(errors[-1], 1)))
     for key, e in sorted(g["vi_errors_by_gamma"].items(), key=lambda kv: float(kv[0])):
         word = _gamma_word(key)
         e = np.asarray(e, dtype=float)

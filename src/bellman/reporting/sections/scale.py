@@ -73,7 +73,6 @@ def render(results: dict[str, Any]) -> dict[str, str]:
         macro("ScaleLUNnzMax", fmt_sci(largest["splu_factor_nnz"], 2)),
         macro("ScaleLUPerStateMax", fmt(largest["splu_factor_nnz"] / largest["states"], 1)),
         macro("ScaleLUPerStateFitMin", fmt(fitted[0]["splu_factor_nnz"] / fitted[0]["states"], 1)),
-        macro("ScaleMatrixNnzMax", fmt_int(largest["splu_matrix_nnz"])),
         macro("ScaleLUErrorBound", _upper(max(r["splu_error_bound"] for r in rows))),
         macro("ScaleDenseStorageMax", fmt_sci(largest["dense_storage"], 0)),
         macro("ScaleDenseWorkMax", fmt_sci(largest["dense_work"], 1)),
