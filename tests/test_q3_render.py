@@ -100,8 +100,15 @@ def _flip(results: dict, edit) -> dict:
             ),
         ),
         (
-            "uniform_mean_turns_negative",
+            "walls_outweigh_ab",
             lambda g: g["long_run"].__setitem__("uniform", g["long_run"]["up"]),
+        ),
+        (
+            "uniform_mean_turns_negative",
+            lambda g: [
+                row.__setitem__("mean", abs(row["mean"]))
+                for row in g["long_run"]["uniform"]["mean_value_by_gamma"].values()
+            ],
         ),
         (
             "enter_max_next_to_a",

@@ -122,7 +122,7 @@ def long_run_average(mdp: FiniteMDP, pi: np.ndarray) -> tuple[np.ndarray, float]
     """The stationary distribution ``d`` and the long-run average reward ``rho = d^T r_pi``.
 
     For a chain with one recurrent class, ``(1 - gamma) v_pi^gamma(s) -> rho`` for every
-    ``s`` as ``gamma -> 1`` (the Abelian limit; Puterman 1994, Thm 8.2.3), so the values
+    ``s`` as ``gamma -> 1`` (the Abelian limit; Puterman 1994, section 8.2), so the values
     grow like ``rho / (1 - gamma)`` with the sign of ``rho``.
     """
     d = stationary_distribution(mdp, pi)

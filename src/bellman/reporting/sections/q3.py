@@ -470,6 +470,17 @@ def _claims(g: dict[str, Any], c: Claims) -> list[str]:
             ),
         ),
     ]
+    d = np.asarray(lr["uniform"]["stationary"], dtype=float)
+    income = world.reward_a * d[a] + world.reward_b * d[b]
+    walls = rho - income
+    c.require(
+        "walls_outweigh_ab",
+        "under the uniform policy the walls' -1's outweigh the income of A and B",
+        bool(walls < 0 and abs(walls) > income),
+        income=income,
+        walls=walls,
+    )
+    m += [macro("QThreeIncomeAB", fmt(income, 4)), macro("QThreeWallCost", fmt(walls, 4))]
     c.require(
         "up_rho_positive",
         "the up-biased policy's long-run average reward is positive",
