@@ -116,7 +116,16 @@ def _generated() -> dict[str, str]:
     return out
 
 
-@pytest.mark.skipif(not paths.GENERATED.is_dir(), reason="no build/generated (run make report)")
+def _fresh_build() -> bool:
+    """``build/generated`` exists and is newer than every report source and renderer."""
+    manifest = paths.GENERATED / "manifest.json"
+    if not manifest.is_file():
+        return False
+    sources = [*_tex_files(), *SECTIONS.glob("*.py")]
+    return all(f.stat().st_mtime <= manifest.stat().st_mtime for f in sources)
+
+
+@pytest.mark.skipif(not _fresh_build(), reason="build/generated missing or older than its sources")
 def test_built_macros_match_the_report():
     generated = _generated()
     used = set(used_macros()) | renderer_mentions()
