@@ -286,6 +286,24 @@ def _claims(g: dict[str, Any], c: Claims) -> list[str]:
             tol=tol,
         )
         iters.append(int(g["vi_iterations_by_gamma"][key]))
+    gammas = sorted(float(k) for k in g["vi_errors_by_gamma"])
+    scaled = [t * np.log(1 / gm) for t, gm in zip(iters, gammas, strict=True)]
+    c.require(
+        "sweeps_like_one_over_log",
+        "the sweeps grow like 1/log(1/gamma): T log(1/gamma) stays within a factor 1.5",
+        bool(max(scaled) <= 1.5 * min(scaled)),
+        sweeps_times_log=scaled,
+    )
+    c.require(
+        "initial_error_is_v_star_a",
+        "||V_0 - v*|| = v*(A) (V_0 = 0, and A has the largest optimal value)",
+        bool(
+            abs(g["vi_errors"][0] - np.max(g["v_star"])) < ROUNDOFF
+            and np.argmax(g["v_star"]) == Gridworld().state(Gridworld().a)
+        ),
+        error_zero=g["vi_errors"][0],
+        v_star_max=float(np.max(g["v_star"])),
+    )
     c.require(
         "sweeps_grow_with_gamma",
         "the sweeps needed grow with gamma",
