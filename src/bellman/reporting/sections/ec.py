@@ -276,6 +276,13 @@ def _claims(rw: dict[str, Any], c: Claims) -> list[str]:
             bool(best[0] >= best[1] >= best[2]),
             best=best,
         )
+        if kind == "lambda_return":
+            c.require(
+                "best_lambda_perturbed_intermediate",
+                "with the perturbed estimate too an intermediate lambda wins, neither end",
+                best[1] not in (params[0], params[-1]),
+                best=best[1],
+            )
         c.require(
             f"best_{kind}_zero_intermediate",
             "with V = 0 the MSE is lowest at an intermediate n or lambda, neither end",
