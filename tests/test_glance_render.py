@@ -46,9 +46,8 @@ def test_glance_render_hand_computed_macros(results):
     assert m["GlanceChainOptimalAction"] == "right"
     assert m["GlanceCartSeeds"] == "2"
     assert m["GlanceCartEvalEpisodes"] == "3"
-    assert m["GlanceCartEvalMin"] == "200"
+    assert m["GlanceCartEvalRange"] == "for between $200$ and $500$ frames"
     assert m["GlanceCartEvalMedian"] == "500"  # median of 200, 480, 500 x 4
-    assert m["GlanceCartEvalMax"] == "500"
 
 
 def test_glance_render_words_follow_the_data(results):
@@ -57,6 +56,9 @@ def test_glance_render_words_follow_the_data(results):
     r["chain"]["q_error_per_episode"][-1] = 0.5
     m = parse_macros(glance.render(r)["glance_macros.tex"])
     assert m["GlanceChainVerdict"] == "Q-learning approaches $q_*$"
+    r["cartpole"]["greedy_eval_frames"] = [[500, 500], [500, 500]]
+    m = parse_macros(glance.render(r)["glance_macros.tex"])
+    assert m["GlanceCartEvalRange"] == "for $500$ frames in every episode"
 
 
 @pytest.mark.parametrize(

@@ -122,12 +122,21 @@ def _glance(results: dict[str, Any], c: Claims) -> list[str]:
         seeds=len(cp["seeds"]),
         evaluations=len(frames),
     )
+    lo, hi = int(flat.min()), int(flat.max())
+    m.append(
+        c.word(
+            "GlanceCartEvalRange",
+            lo == hi,
+            f"for ${fmt_int(lo)}$ frames in every episode",
+            f"for between ${fmt_int(lo)}$ and ${fmt_int(hi)}$ frames",
+            min=lo,
+            max=hi,
+        )
+    )
     m += [
         macro("GlanceCartSeeds", fmt_int(len(cp["seeds"]))),
         macro("GlanceCartEvalEpisodes", fmt_int(int(flat.size // max(len(frames), 1)))),
-        macro("GlanceCartEvalMin", fmt_int(int(flat.min()))),
         macro("GlanceCartEvalMedian", fmt(float(np.median(flat)), 0)),
-        macro("GlanceCartEvalMax", fmt_int(int(flat.max()))),
     ]
     return m
 
