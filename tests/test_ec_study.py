@@ -11,6 +11,7 @@ import json
 import re
 
 import numpy as np
+import pytest
 from numpy.testing import assert_allclose
 
 from bellman import paths
@@ -100,7 +101,23 @@ def test_ec_bias_variance_same_seed_same_bytes():
     )
 
 
-def test_ec_section_renders_every_macro_and_table():
+@pytest.fixture
+def claims_not_enforced(monkeypatch):
+    """Record the renderer's claims without enforcing them.
+
+    The reduced study is too small for the prose, which describes the full study, to hold
+    (its exponents, lengths and biases differ); this test checks the renderer's structure.
+    The claims themselves are flipped and checked in the section's ``*_render`` tests.
+    """
+    from bellman.reporting.claims import Claims
+
+    def record(self, name, statement, holds, **numbers):
+        self._log(name, "require", statement, bool(holds), numbers)
+
+    monkeypatch.setattr(Claims, "require", record)
+
+
+def test_ec_section_renders_every_macro_and_table(claims_not_enforced):
     """The LaTeX renderer turns a (reduced) fragment into the macros and tables ec.tex inputs."""
     bv = run_bias_variance(BiasVarianceConfig(n_samples=50, ns=(1, 8), lambdas=(0.0, 1.0)))
     results = json.loads(
@@ -108,6 +125,7 @@ def test_ec_section_renders_every_macro_and_table():
     )
     files = render(results)
     assert set(files) == {
+        "claims_ec.json",
         "ec_macros.tex",
         "ec_best_alpha_table.tex",
         "ec_bias_variance_n_table.tex",

@@ -83,6 +83,7 @@ def test_q5_scale_render_hand_computed_macros(results):
     assert m["ScaleGmresMatvecs"] == "49$--$60"
     assert m["ScaleLUErrorBound"] == "3 \\times 10^{-12}"
     assert m["ScaleExpLUWork"] == "1.60"
+    assert m["ScaleLUOrderWords"].startswith("comes close")
     assert all(d["holds"] for d in json.loads(out["claims_scale.json"])["claims"])
 
 
@@ -106,3 +107,9 @@ def _flip(results, edit):
 def test_q5_scale_render_refuses_a_false_claim(results, claim, edit):
     with pytest.raises(ClaimError, match=f"scale:{claim} "):
         scale.render(_flip(results, edit))
+
+
+def test_q5_scale_render_words_follow_the_data(results):
+    r = _flip(results, lambda s: s["growth_exponents"].__setitem__("splu_work", 1.97))
+    m = parse_macros(scale.render(r)["scale_macros.tex"])
+    assert m["ScaleLUOrderWords"] == "does not come close on these grids"

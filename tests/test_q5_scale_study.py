@@ -172,10 +172,26 @@ def test_q5_study_refuses_a_bad_config(kwargs, match):
         ScaleConfig(**kwargs)
 
 
-def test_q5_study_section_renders_every_macro_the_appendix_uses(small):
+@pytest.fixture
+def claims_not_enforced(monkeypatch):
+    """Record the renderer's claims without enforcing them.
+
+    The reduced study is too small for the prose, which describes the full study, to hold
+    (its exponents, lengths and biases differ); this test checks the renderer's structure.
+    The claims themselves are flipped and checked in the section's ``*_render`` tests.
+    """
+    from bellman.reporting.claims import Claims
+
+    def record(self, name, statement, holds, **numbers):
+        self._log(name, "require", statement, bool(holds), numbers)
+
+    monkeypatch.setattr(Claims, "require", record)
+
+
+def test_q5_study_section_renders_every_macro_the_appendix_uses(small, claims_not_enforced):
     results = json.loads(dumps_json({"scale": small}))
     files = render(results)
-    assert set(files) == {"scale_macros.tex", "scale_table.tex"}
+    assert set(files) == {"scale_macros.tex", "scale_table.tex", "claims_scale.json"}
     tex = (paths.REPORT / "sections" / "appendix.tex").read_text(encoding="utf-8")
     used = set(re.findall(r"\\(Scale[A-Za-z]+)", tex))
     defined = set(re.findall(r"\\newcommand\{\\(Scale[A-Za-z]+)\}", files["scale_macros.tex"]))
@@ -216,7 +232,7 @@ def test_q5_study_figure_is_log_log_with_a_legend(small):
         plt.close(fig)
 
 
-def test_q5_study_section_rounds_bounds_up_as_the_text_says_below(small):
+def test_q5_study_section_rounds_bounds_up_as_the_text_says_below(small, claims_not_enforced):
     files = render(json.loads(dumps_json({"scale": small})))["scale_macros.tex"]
     rows = small["rows"]
     for name, value in (

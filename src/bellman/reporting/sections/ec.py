@@ -17,8 +17,8 @@ from bellman.reporting.tex import fmt, fmt_int, macro, tabular
 #: Sampling noise allowed when a measured squared bias or variance is said to fall or rise
 #: (or to be 0): the bias/variance study's estimates carry about this much Monte Carlo error.
 NOISE_TOL = 2e-3
-#: Relative agreement required between the measured mean episode length and its closed form.
-LENGTH_RTOL = 0.1
+#: Standard errors allowed between the measured mean episode length and its closed form.
+LENGTH_SE = 4
 
 _ESTIMATES = {"zero": ("Zero", "$V = 0$"), "perturbed": ("Perturbed", r"$V = v_\pi + \epsilon$"),
               "true": ("True", r"$V = v_\pi$")}  # fmt: skip
@@ -157,15 +157,25 @@ def _claims(rw: dict[str, Any], c: Claims) -> list[str]:
     m.append(macro("ECTrueStep", f"2/{n + 1}"))
 
     # gamma = 1 needs termination with probability one and a finite expected length.
+    # Symmetric walk from state c, exits at 0 and n+1 (N = n+1): E[T] = c(N-c) and
+    # Var[T] = c(N-c)((N-c)^2 + c^2 - 2)/3; the measured mean of the study's
+    # n_runs * n_episodes independent episodes must lie within LENGTH_SE standard errors.
     centre = (n + 1) // 2
-    expected = centre * (n + 1 - centre)
+    big = n + 1
+    expected = centre * (big - centre)
+    var = expected * ((big - centre) ** 2 + centre**2 - 2) / 3
+    count = int(cfg["n_runs"]) * int(cfg["n_episodes"])
+    se = (var / count) ** 0.5
     measured = float(rw["mean_episode_length"])
     c.require(
         "mean_length_closed_form",
-        "the measured mean episode length agrees with E[T] = c(n+1-c) from the centre state c",
-        abs(measured - expected) <= LENGTH_RTOL * expected,
+        "the measured mean episode length agrees with E[T] = c(n+1-c) from the centre state c "
+        f"(within {LENGTH_SE} standard errors)",
+        abs(measured - expected) <= LENGTH_SE * se,
         measured=measured,
         expected=expected,
+        standard_error=se,
+        episodes=count,
     )
     m += [macro("ECCentre", fmt_int(centre)), macro("ECExpectedLength", fmt_int(expected))]
 

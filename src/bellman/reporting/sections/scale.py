@@ -51,7 +51,7 @@ def render(results: dict[str, Any]) -> dict[str, str]:
     krylov = [r for r in rows if "gmres_matvecs" in r]
     fitted = [r for r in rows if r["size"] >= cfg["fit_min_size"]]
     c = Claims("scale")
-    _claims(sc, rows, c)
+    words = _claims(sc, rows, c)
     m = [
         macro("ScaleGamma", fmt(cfg["gamma"], 1 if round(cfg["gamma"], 1) == cfg["gamma"] else 2)),
         macro("ScaleTol", fmt_sci(cfg["tol"], 0)),
@@ -79,6 +79,7 @@ def render(results: dict[str, Any]) -> dict[str, str]:
         macro("ScaleDenseOverLUWork", fmt_sci(largest["dense_work"] / largest["splu_work"], 0)),
         macro("ScaleDenseTBMax", fmt_int(round(8 * largest["dense_storage"] / 1e12))),
     ]
+    m += words
     for key, suffix in _EXPONENTS.items():
         p = sc["growth_exponents"].get(key)
         if p is not None:
@@ -137,8 +138,9 @@ def render(results: dict[str, Any]) -> dict[str, str]:
     }
 
 
-def _claims(sc: dict[str, Any], rows: list[dict[str, Any]], c: Claims) -> None:
-    """Decide every sentence of appendix.tex about the scale study's numbers."""
+def _claims(sc: dict[str, Any], rows: list[dict[str, Any]], c: Claims) -> list[str]:
+    """Decide every sentence of appendix.tex about the scale study's numbers; return macros."""
+    m: list[str] = []
     cfg = sc["config"]
     tol = cfg["tol"]
     v_a = [r["v_star_at_a"] for r in rows]
@@ -186,12 +188,14 @@ def _claims(sc: dict[str, Any], rows: list[dict[str, Any]], c: Claims) -> None:
         nnz=p["splu_factor_nnz"],
         work=p["splu_work"],
     )
-    c.require(
-        "lu_close_to_nested_dissection",
-        "the minimum-degree ordering comes close to the S^(3/2) work of nested dissection "
-        "(exponent within 0.2 of 1.5)",
-        abs(p["splu_work"] - 1.5) < 0.2,
-        work=p["splu_work"],
+    m.append(
+        c.word(
+            "ScaleLUOrderWords",
+            abs(p["splu_work"] - 1.5) < 0.2,
+            "comes close (its exponent is within $0.2$ of $3/2$)",
+            "does not come close on these grids",
+            work=p["splu_work"],
+        )
     )
     ratio = [r["splu_work"] / r["vi_work"] for r in rows]
     c.require(
@@ -207,3 +211,4 @@ def _claims(sc: dict[str, Any], rows: list[dict[str, Any]], c: Claims) -> None:
             abs(p["gmres_work"] - 1) < 0.05,
             gmres_work=p["gmres_work"],
         )
+    return m
