@@ -1,0 +1,273 @@
+"""A student's submission: a folder with ``answers.json`` and, optionally, ``policy.py``.
+
+``answers.json`` uses the answer key's keys, nested as in build/results.json
+(``{"gridworld": {"v_star": [[...]]}}``) or flat with dots (``{"gridworld.v_star": ...}``);
+any subset may be present. Reading a field never raises a deep traceback at the student:
+every problem becomes an :class:`AnswerError` whose message names the field, says what was
+expected and what arrived (``gridworld.q_star[3] has 3 entries; expected 4 (north, south,
+east, west)``).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from bellman.envs.gridworld import ACTIONS
+
+ANSWERS = "answers.json"
+POLICY = "policy.py"
+#: The answer key's sections; ``{"gridworld": {...}}`` is read as ``gridworld.<key>``.
+SECTIONS = ("gridworld", "chain", "cartpole", "random_walk", "provenance")
+#: Names a student may use for the four moves (any case).
+ACTION_SYNONYMS = {
+    **{a: a for a in ACTIONS},
+    "n": "north", "s": "south", "e": "east", "w": "west",
+    "up": "north", "down": "south", "right": "east", "left": "west",
+}  # fmt: skip
+READING_SYNONYMS = {
+    "in": "in", "main": "in", "enter": "enter", "alternate": "enter", "into": "enter",
+}  # fmt: skip
+
+
+class AnswerError(ValueError):
+    """An answer that cannot be graded as given; the message names the field."""
+
+
+@dataclass
+class Submission:
+    """What :func:`load` found in a folder."""
+
+    folder: Path
+    answers: dict[str, Any] = field(default_factory=dict)
+    """Flat ``{"gridworld.v_star": value}``."""
+    error: str | None = None
+    """Why ``answers.json`` could not be read at all (missing, not JSON, not an object)."""
+    notes: list[str] = field(default_factory=list)
+    """Remarks that cost nothing (unknown keys)."""
+
+    @property
+    def policy(self) -> Path | None:
+        """``policy.py`` in the folder, if there is one."""
+        p = self.folder / POLICY
+        return p if p.is_file() else None
+
+    def has(self, name: str) -> bool:
+        """Whether ``name`` is answered (present and not the template's ``null``)."""
+        return self.answers.get(name) is not None
+
+
+def load(folder: Path | str) -> Submission:
+    """Read ``folder/answers.json`` into a :class:`Submission`; problems are recorded, not raised."""
+    folder = Path(folder)
+    sub = Submission(folder)
+    if not folder.is_dir():
+        sub.error = f"the submission folder {folder} does not exist"
+        return sub
+    path = folder / ANSWERS
+    if not path.is_file():
+        sub.error = f"{ANSWERS} is missing from the submission (only {POLICY} can be graded)"
+        return sub
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except UnicodeDecodeError as exc:
+        sub.error = f"{ANSWERS} is not UTF-8 text ({exc.reason} at byte {exc.start})"
+        return sub
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        sub.error = (
+            f"{ANSWERS} is not valid JSON: {exc.msg} at line {exc.lineno}, column {exc.colno}"
+        )
+        return sub
+    if not isinstance(data, dict):
+        sub.error = f"{ANSWERS} must hold a JSON object {{...}}, got a {type(data).__name__}"
+        return sub
+    for key, value in data.items():
+        if key.startswith("_"):  # the template's help entries
+            continue
+        if "." in key:
+            sub.answers[key] = value
+        elif key in SECTIONS and isinstance(value, dict):
+            for inner, v in value.items():
+                if not inner.startswith("_"):
+                    sub.answers[f"{key}.{inner}"] = v
+        else:
+            sub.notes.append(f"key {key!r} is not one of the answer key's and was ignored")
+    return sub
+
+
+# --- reading fields --------------------------------------------------------------------------
+
+
+def _path(name: str, index: tuple[int, ...]) -> str:
+    return name + "".join(f"[{i}]" for i in index)
+
+
+def _kind(value: Any) -> str:
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return f"the boolean {json.dumps(value)}"
+    if isinstance(value, str):
+        return f"the string {value!r}" if len(value) < 30 else "a string"
+    if isinstance(value, list):
+        return f"a list of {len(value)}"
+    if isinstance(value, dict):
+        return "an object {...}"
+    return repr(value)
+
+
+def _shape_of(value: Any) -> tuple[int, ...]:
+    shape = []
+    while isinstance(value, list):
+        shape.append(len(value))
+        if not value:
+            break
+        value = value[0]
+    return tuple(shape)
+
+
+def numbers(
+    value: Any, name: str, shape: tuple[int, ...], what: str, hint: dict | None = None
+) -> np.ndarray:
+    """``value`` as a float array of exactly ``shape``, every entry a finite number.
+
+    Parameters
+    ----------
+    value
+        The parsed JSON value.
+    name
+        The field's key, used in messages (``gridworld.v_star``).
+    shape
+        The expected shape, e.g. ``(5, 5)``.
+    what
+        What the axes are, for the messages (``"rows north to south, columns west to east"``).
+    hint
+        ``{wrong shape: advice}`` for shapes students are known to send.
+
+    Raises
+    ------
+    AnswerError
+        Naming the first offending entry (``gridworld.v_star[2][4] is NaN``).
+    """
+    dims = "x".join(map(str, shape))
+    got = _shape_of(value)
+    if value is None:
+        raise AnswerError(f"{name} is null (the template's placeholder): not answered")
+    if got != shape and hint and got in hint:
+        raise AnswerError(f"{name} has shape {'x'.join(map(str, got))}; {hint[got]}")
+
+    def walk(v: Any, index: tuple[int, ...]) -> None:
+        depth = len(index)
+        if depth == len(shape):
+            if isinstance(v, bool) or not isinstance(v, int | float):
+                raise AnswerError(
+                    f"{_path(name, index)} is {_kind(v)}; expected a number"
+                    + (" (the template's placeholder: not answered)" if v is None else "")
+                )
+            if not math.isfinite(v):
+                raise AnswerError(f"{_path(name, index)} is {v}; expected a finite number")
+            return
+        if not isinstance(v, list):
+            raise AnswerError(
+                f"{_path(name, index) if index else name} is {_kind(v)}; expected a list of "
+                f"{shape[depth]} ({name} is {dims}: {what})"
+            )
+        if len(v) != shape[depth]:
+            raise AnswerError(
+                f"{_path(name, index) if index else name} has {len(v)} entries; expected "
+                f"{shape[depth]} ({name} is {dims}: {what})"
+            )
+        for i, item in enumerate(v):
+            walk(item, (*index, i))
+
+    walk(value, ())
+    return np.asarray(value, dtype=float)
+
+
+def action_sets(value: Any, name: str) -> list[list[frozenset[str]]]:
+    """A 5x5 grid whose cells are an action name or a list of them (ties), as frozensets."""
+    if value is None:
+        raise AnswerError(f"{name} is null (the template's placeholder): not answered")
+    if not isinstance(value, list) or len(value) != 5:
+        raise AnswerError(
+            f"{name} is {_kind(value)}; expected 5 rows (north to south) of 5 cells, each a "
+            f"list of the optimal actions' names ({', '.join(ACTIONS)})"
+        )
+    grid = []
+    for r, row in enumerate(value):
+        if not isinstance(row, list) or len(row) != 5:
+            raise AnswerError(f"{name}[{r}] is {_kind(row)}; expected 5 cells (west to east)")
+        cells = []
+        for c, cell in enumerate(row):
+            items = [cell] if isinstance(cell, str) else cell
+            if not isinstance(items, list) or not items:
+                raise AnswerError(
+                    f"{name}[{r}][{c}] is {_kind(cell)}; expected a non-empty list of action "
+                    f"names from {', '.join(ACTIONS)}"
+                )
+            names = set()
+            for item in items:
+                key = item.strip().lower() if isinstance(item, str) else None
+                if key not in ACTION_SYNONYMS:
+                    raise AnswerError(
+                        f"{name}[{r}][{c}] holds {_kind(item)}; expected an action name "
+                        f"({', '.join(ACTIONS)})"
+                    )
+                names.add(ACTION_SYNONYMS[key])
+            cells.append(frozenset(names))
+        grid.append(cells)
+    return grid
+
+
+def rms_table(value: Any, name: str, param: str) -> dict[str, dict[str, float]]:
+    """``{param: {alpha: rms}}`` with keys normalised as the answer key writes them (``f"{x:g}"``)."""
+    if value is None:
+        raise AnswerError(f"{name} is null (the template's placeholder): not answered")
+    if not isinstance(value, dict) or not value:
+        raise AnswerError(
+            f"{name} is {_kind(value)}; expected an object {{{param}: {{alpha: rms}}}}"
+        )
+    out: dict[str, dict[str, float]] = {}
+    for p, row in value.items():
+        pk = _number_key(p, f"{name} key {p!r}", param)
+        if not isinstance(row, dict) or not row:
+            raise AnswerError(f"{name}[{p!r}] is {_kind(row)}; expected an object {{alpha: rms}}")
+        out[pk] = {}
+        for a, v in row.items():
+            ak = _number_key(a, f"{name}[{p!r}] key {a!r}", "alpha")
+            if v is None or isinstance(v, bool) or not isinstance(v, int | float):
+                raise AnswerError(f"{name}[{p!r}][{a!r}] is {_kind(v)}; expected a number")
+            if not math.isfinite(v):
+                raise AnswerError(f"{name}[{p!r}][{a!r}] is {v}; expected a finite number")
+            out[pk][ak] = float(v)
+    return out
+
+
+def _number_key(text: str, where: str, what: str) -> str:
+    try:
+        x = float(text)
+    except ValueError:
+        raise AnswerError(f"{where} is not a number; expected {what} as a string such as '0.1'")
+    if not math.isfinite(x):
+        raise AnswerError(f"{where} is not finite; expected {what} as a string such as '0.1'")
+    return f"{x:g}"
+
+
+def reading(value: Any, name: str) -> str | None:
+    """The declared gridworld reading, ``"in"`` or ``"enter"`` (``None`` when not declared)."""
+    if value is None:
+        return None
+    key = value.strip().lower() if isinstance(value, str) else None
+    if key not in READING_SYNONYMS:
+        raise AnswerError(
+            f"{name} is {_kind(value)}; expected \"in\" (an action taken in A or B jumps) or "
+            "\"enter\" (a move into A or B jumps)"
+        )
+    return READING_SYNONYMS[key]
