@@ -17,7 +17,6 @@ from typing import Any
 
 import numpy as np
 
-from bellman.envs.gridworld import ACTIONS
 from bellman.grading import key
 from bellman.grading.config import Weights
 from bellman.grading.diagnose import (
@@ -139,7 +138,7 @@ def _verdict(
     part: str, title: str, pts: float, ctx: Context, fit, extra: str = ""
 ) -> PartResult:
     share = fit.credit(ctx.weights.credit)
-    reading_line = f"Graded under the {key.READING_NAMES[ctx.reading]} ({ctx.reading_why})."
+    reading_line = f"Reading: {ctx.reading!r} ({ctx.reading_why})."
     if not fit.credits:
         text = f"Correct (largest difference from the key {fit.error:.2g})."
     else:
