@@ -33,7 +33,7 @@ def grade(folder: Path, out: Path, weights: Path | None = None) -> int:
         "-p", "bellman.grading.plugin",
         "-p", "no:cacheprovider",
         "-o", "addopts=",
-        "-q", "--tb=no", "--no-header",
+        "-q", "--tb=no", "--no-header", "--assert=plain",
         f"--submission={folder}",
         f"--grade-out={out}",
     ]  # fmt: skip

@@ -1,0 +1,276 @@
+"""The gallery of synthetic submissions, each with the score it must get.
+
+Every submission is derived from answers the experiment drivers compute (our own answers,
+:func:`bellman.grading.ours.our_answers`, and the drivers' alternate-reading and other-discount
+runs), never from the grading key, with one mistake made on purpose. The expected score of a
+part is a share of its points: 1 (full), 0, or the credit the weights file gives a named
+mistake, so the expectations follow a TA's edit of the weights.
+
+``python tests/grading_gallery/gallery.py DEST`` writes the gallery to ``DEST`` (one folder per
+submission and ``expected.json``) for ``make grade SUBMISSIONS=DEST``.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+import shutil
+import sys
+from dataclasses import dataclass, field
+from functools import cache
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from bellman.envs.gridworld import Gridworld
+from bellman.experiments import optimal_gridworld, policy_evaluation, random_walk
+from bellman.grading.config import PARTS, Weights
+from bellman.grading.ours import our_answers
+from bellman.learning.td import n_step_td_batch
+from bellman.planning import value_iteration
+from bellman.reporting.io import to_jsonable
+
+HERE = Path(__file__).resolve().parent
+POLICIES = HERE / "policies"
+ANSWER_PARTS = tuple(p for p in PARTS if p != "q7_cartpole")
+
+
+@dataclass(frozen=True)
+class Entry:
+    """One synthetic submission and what grading it must give."""
+
+    name: str
+    answers: dict[str, Any] | str | None
+    """The answers (a dict), the raw text of answers.json (a str), or no answers.json."""
+    policy: str | None = None
+    """A file of ``policies/`` copied as policy.py."""
+    expected: dict[str, float | str] = field(default_factory=dict)
+    """Share of each part's points: a number, or a credit name of the weights file. Parts
+    not listed score 0."""
+    says: dict[str, str] = field(default_factory=dict)
+    """A phrase each part's feedback must contain."""
+    time_limit: float | None = None
+    """The CartPole run's time limit, when not the weights file's."""
+
+    def shares(self, weights: Weights) -> dict[str, float]:
+        """The expected share of every part's points."""
+        out = {}
+        for part in PARTS:
+            e = self.expected.get(part, 0.0)
+            if e == "measured":  # a share the test checks lies strictly between 0 and 1
+                e = math.nan
+            elif isinstance(e, str):
+                e = math.prod(weights.credit[c] for c in e.split("*"))
+            out[part] = float(e)
+        return out
+
+
+@cache
+def answers_in(rms: bool = False) -> dict[str, Any]:
+    """Our answers (the 'in' reading), as plain JSON data."""
+    return to_jsonable(our_answers(rms=rms))
+
+
+@cache
+def _drivers() -> dict[str, Any]:
+    """The drivers' other runs: the 'enter' reading, gamma 0.95, value iteration's iterates."""
+    q3 = policy_evaluation.run()
+    q6 = optimal_gridworld.run().fragment()
+    q3_95 = policy_evaluation.run(policy_evaluation.PolicyEvaluationConfig(gamma=0.95))
+    vi = value_iteration(Gridworld().to_mdp(0.9), record_history=True)
+    other = random_walk.RandomWalkConfig(seed=1)
+    other_rms = random_walk.rms_study(
+        other, random_walk.episode_batches(other), n_step_td_batch, other.ns
+    )
+    return to_jsonable(
+        {
+            "enter": {
+                "v_uniform": q3["v_uniform_enter"],
+                "v_up": q3["v_up_enter"],
+                "v_star": q6["v_star_enter"],
+                "q_star": q6["q_star_enter"],
+                "policy_star": q6["policy_star_enter"],
+            },
+            "gamma_095": {"v_uniform": q3_95["v_uniform"], "v_up": q3_95["v_up"]},
+            "vi_iterate_10": np.asarray(vi.history[10]).reshape(5, 5),
+            "n_step_rms_seed_1": {
+                random_walk.key(n): {
+                    random_walk.key(a): float(v) for a, v in zip(other.alphas, row, strict=True)
+                }
+                for n, row in zip(other.ns, other_rms, strict=True)
+            },
+        }
+    )
+
+
+def _with(base: dict[str, Any], **changes: Any) -> dict[str, Any]:
+    """A deep copy of ``base`` with ``section__key=value`` changes (``None`` deletes)."""
+    out = copy.deepcopy(base)
+    for name, value in changes.items():
+        section, key = name.split("__")
+        if value is None:
+            out.get(section, {}).pop(key, None)
+        else:
+            out.setdefault(section, {})[key] = value
+    return out
+
+
+def _round(x: Any) -> Any:
+    if isinstance(x, dict):
+        return {k: _round(v) for k, v in x.items()}
+    if isinstance(x, list):
+        return [_round(v) for v in x]
+    return round(x, 2) if isinstance(x, float) else x
+
+
+ALL_GRID = {p: 1 for p in ("q3_v_uniform", "q3_v_up", "q6_v_star", "q6_q_star", "q6_policy_star")}
+ALL_ANSWERS = {**ALL_GRID, "q7_chain_q_star": 1}
+
+
+def entries(rms: bool = True) -> list[Entry]:
+    """The gallery (``rms=False`` leaves out the entries that need the random-walk study)."""
+    base = answers_in()
+    d = _drivers()
+    g = base["gridworld"]
+    undeclared = _with(base, gridworld__interpretation=None)
+    v_up_t = np.asarray(g["v_up"]).T.tolist()
+    q_perm = np.asarray(g["q_star"])[:, [1, 0, 3, 2]].tolist()  # south, north, west, east
+    mixed = np.asarray(g["v_uniform"])
+    mixed[2:] = np.asarray(d["enter"]["v_uniform"])[2:]
+    out = [
+        Entry("correct", base, "hand_controller.py", {**ALL_ANSWERS, "q7_cartpole": 1}),
+        Entry("rounded_two_decimals", _round(base), None, ALL_ANSWERS,
+              {"q3_v_uniform": "Correct"}),
+        Entry("enter_reading", _with(undeclared, **{f"gridworld__{k}": v
+                                                    for k, v in d["enter"].items()}),
+              None, ALL_ANSWERS, {"q6_v_star": "Reading: 'enter'"}),
+        Entry("transposed", _with(undeclared, gridworld__v_up=v_up_t), None,
+              {**ALL_ANSWERS, "q3_v_up": "transposed"}, {"q3_v_up": "transposed"}),
+        Entry("row_0_at_bottom", _with(undeclared, gridworld__v_star=g["v_star"][::-1]), None,
+              {**ALL_ANSWERS, "q6_v_star": "flipped"}, {"q6_v_star": "row 0 is at the bottom"}),
+        Entry("action_order", _with(undeclared, gridworld__q_star=q_perm), None,
+              {**ALL_ANSWERS, "q6_q_star": "action_order"},
+              {"q6_q_star": "south, north, west, east"}),
+        Entry("gamma_095", _with(undeclared, gridworld__v_uniform=d["gamma_095"]["v_uniform"],
+                                 gridworld__v_up=d["gamma_095"]["v_up"]), None,
+              {**ALL_ANSWERS, "q3_v_uniform": "gamma", "q3_v_up": "gamma"},
+              {"q3_v_uniform": "gamma = 0.950", "q3_v_up": "gamma = 0.950"}),
+        Entry("readings_differ_q3_q6", _with(
+            undeclared, **{f"gridworld__{k}": d["enter"][k]
+                           for k in ("v_star", "q_star", "policy_star")}), None,
+              {**ALL_ANSWERS, "q6_v_star": "inconsistent_reading",
+               "q6_q_star": "inconsistent_reading", "q6_policy_star": "inconsistent_reading"},
+              {"q6_v_star": "other gridworld answers", "q3_v_uniform": "Reading: 'in'"}),
+        Entry("readings_mixed_in_one_grid", _with(undeclared, gridworld__v_uniform=mixed.tolist()),
+              None, {**ALL_ANSWERS, "q3_v_uniform": "inconsistent_reading"},
+              {"q3_v_uniform": "mixed with the other's"}),
+        Entry("value_iteration_stopped_early", _with(
+            undeclared, gridworld__v_star=d["vi_iterate_10"]), None,
+              {**ALL_ANSWERS, "q6_v_star": "early_stop"},
+              {"q6_v_star": "V_10, after 10 sweeps"}),
+        Entry("chain_columns_swapped", _with(
+            base, chain__q_star=[row[::-1] for row in base["chain"]["q_star"]]), None,
+              {**ALL_ANSWERS, "q7_chain_q_star": "action_order"},
+              {"q7_chain_q_star": "(right, left)"}),
+        Entry("policy_star_one_action_per_cell", _with(
+            base, gridworld__policy_star=[[c[0] for c in row] for row in g["policy_star"]]), None,
+              {**ALL_ANSWERS, "q6_policy_star": "subset_of_ties"},
+              {"q6_policy_star": "leave out tied optimal actions"}),
+        Entry("malformed_json", (HERE / "malformed_answers.json").read_text(),
+              "hand_controller.py", {"q7_cartpole": 1},
+              {"q3_v_uniform": "not valid JSON: Expecting", "q7_cartpole": "100 of 100"}),
+        Entry("wrong_shapes", _with(base, gridworld__v_uniform=g["v_uniform"][:4],
+                                    gridworld__q_star=np.reshape(g["q_star"], (5, 5, 4)).tolist(),
+                                    chain__q_star=np.asarray(base["chain"]["q_star"]).T.tolist()),
+              None, {**ALL_ANSWERS, "q3_v_uniform": 0, "q6_q_star": 0, "q7_chain_q_star": 0},
+              {"q3_v_uniform": "gridworld.v_uniform has 4 entries; expected 5",
+               "q6_q_star": "reshape the 5x5x4 array to 25x4",
+               "q7_chain_q_star": "transpose it"}),
+        Entry("nan", _with(base, gridworld__v_star=[
+            [float("nan") if (r, c) == (1, 2) else v for c, v in enumerate(row)]
+            for r, row in enumerate(g["v_star"])]), None, {**ALL_ANSWERS, "q6_v_star": 0},
+              {"q6_v_star": "gridworld.v_star[1][2] is nan; expected a finite number"}),
+        Entry("missing_parts", {"chain": {"q_star": base["chain"]["q_star"]}}, None,
+              {"q7_chain_q_star": 1},
+              {"q3_v_uniform": "gridworld.v_uniform is missing",
+               "ec_n_step_rms": "random_walk.n_step_rms is missing",
+               "q7_cartpole": "policy.py is missing"}),
+        Entry("strings_and_nulls", _with(base, gridworld__v_up=[
+            ["8.8" if (r, c) == (0, 1) else v for c, v in enumerate(row)]
+            for r, row in enumerate(g["v_up"])], gridworld__v_star=None,
+            chain__q_star=[[None, None]] * 5), None,
+              {**ALL_ANSWERS, "q3_v_up": 0, "q6_v_star": 0, "q7_chain_q_star": 0},
+              {"q3_v_up": "gridworld.v_up[0][1] is the string '8.8'; expected a number",
+               "q6_v_star": "gridworld.v_star is missing",
+               "q7_chain_q_star": "chain.q_star[0][0] is null"}),
+        Entry("no_answers_file", None, "hand_controller.py", {"q7_cartpole": 1},
+              {"q6_v_star": "answers.json is missing"}),
+        Entry("policy_always_left", None, "always_left.py", {},
+              {"q7_cartpole": "0 of 100 episodes"}),
+        Entry("policy_sleeps", None, "sleeps.py", {},
+              {"q7_cartpole": "did not finish the episodes within 3 s"}, time_limit=3),
+        Entry("policy_raises", None, "raises.py", {},
+              {"q7_cartpole": "ZeroDivisionError: float division by zero (policy.py line 7"}),
+        Entry("policy_returns_two", None, "returns_two.py", {},
+              {"q7_cartpole": "act returned 2 in episode 1, frame 1"}),
+        Entry("policy_writes_outside", None, "writes_outside.py", {},
+              {"q7_cartpole": "tried to act outside its folder"}),
+        Entry("policy_writes_inside", None, "writes_inside.py", {"q7_cartpole": 1},
+              {"q7_cartpole": "100 of 100"}),
+    ]  # fmt: skip
+    if rms:
+        with_rms = answers_in(rms=True)
+        out[0] = Entry("correct", with_rms, "hand_controller.py",
+                       {p: 1 for p in PARTS}, {"ec_n_step_rms": "within the tolerance"})  # fmt: skip
+        out.append(
+            Entry("rms_from_other_seeds", _with(with_rms, random_walk__n_step_rms=d[
+                "n_step_rms_seed_1"]), None, {**ALL_ANSWERS, "ec_n_step_rms": 1,
+                                             "ec_lambda_return_rms": 1})  # fmt: skip
+        )
+        # Off by half for lambda >= 0.9 only: partial credit, in proportion to the right points.
+        scaled = {lam: {a: v * (1.5 if float(lam) >= 0.9 else 1.0) for a, v in row.items()}
+                  for lam, row in with_rms["random_walk"]["lambda_return_rms"].items()}  # fmt: skip
+        out.append(
+            Entry("rms_off_by_half_for_large_lambda", _with(with_rms, random_walk__lambda_return_rms=scaled),
+                  None, {**ALL_ANSWERS, "ec_n_step_rms": 1, "ec_lambda_return_rms": "measured"},
+                  {"ec_lambda_return_rms": "Furthest off"})  # fmt: skip
+        )
+    return out
+
+
+def write(entry: Entry, folder: Path) -> Path:
+    """Write one submission folder."""
+    folder.mkdir(parents=True, exist_ok=True)
+    if isinstance(entry.answers, str):
+        (folder / "answers.json").write_text(entry.answers)
+    elif entry.answers is not None:
+        # allow_nan: the gallery's NaN entry writes the literal NaN a student's json.dump would.
+        (folder / "answers.json").write_text(json.dumps(entry.answers, indent=1))
+    if entry.policy is not None:
+        shutil.copyfile(POLICIES / entry.policy, folder / "policy.py")
+    return folder
+
+
+def main(argv: list[str]) -> int:
+    """Write the whole gallery and expected.json into ``argv[0]``."""
+    from bellman.grading.config import load_weights
+
+    dest = Path(argv[0])
+    weights = load_weights()
+    expected = {}
+    for entry in entries():
+        write(entry, dest / entry.name)
+        shares = entry.shares(weights)
+        expected[entry.name] = {
+            p: s * weights.points[p] if math.isfinite(s) else "between 0 and full marks"
+            for p, s in shares.items()
+        }
+    (dest / "expected.json").write_text(json.dumps(expected, indent=1, sort_keys=True) + "\n")
+    print(f"wrote {len(expected)} submissions and expected.json to {dest}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main(sys.argv[1:]))
