@@ -1,5 +1,7 @@
-"""Grading (issue 13): the gallery of synthetic submissions gets the scores it must, and our
-own answers, graded by the same suite through ``python -m bellman.grading``, get full marks.
+"""Grading (issue 13): every gallery submission gets its score; our own answers full marks.
+
+Our own answers are graded by the same parts and the suite is run through
+``python -m bellman.grading`` as ``make grade`` runs it.
 
 Expected scores are shares of the weights file's points (full, zero, or a recognised mistake's
 credit), so a TA's edit of weights.toml moves the expectations with it.
@@ -14,12 +16,12 @@ import subprocess
 import sys
 
 import pytest
-from grading_gallery.gallery import answers_in, entries, write
 from numpy.testing import assert_allclose
 
 from bellman.grading import ours, parts
 from bellman.grading.config import PARTS, load_weights
 from bellman.grading.submission import load
+from grading_gallery.gallery import answers_in, entries, write
 
 WEIGHTS = load_weights()
 GALLERY = entries(rms=True)
@@ -96,8 +98,11 @@ def test_make_grade_runs_the_suite_and_writes_gradescope_results(tmp_path):
         assert test["name"] == expected[part].name
         assert test["score"] == expected[part].score
         assert test["max_score"] == WEIGHTS.points[part]
-    answered = sum(WEIGHTS.points[p] for p in PARTS if p not in ("q7_cartpole", "ec_n_step_rms",
-                                                                 "ec_lambda_return_rms"))
+    answered = sum(
+        WEIGHTS.points[p]
+        for p in PARTS
+        if p not in ("q7_cartpole", "ec_n_step_rms", "ec_lambda_return_rms")
+    )
     assert data["score"] == answered
     assert f"{answered:g} / {WEIGHTS.total:g}" in proc.stdout
     first = out.read_bytes()

@@ -141,101 +141,232 @@ def entries(rms: bool = True) -> list[Entry]:
     mixed[2:] = np.asarray(d["enter"]["v_uniform"])[2:]
     out = [
         Entry("correct", base, "hand_controller.py", {**ALL_ANSWERS, "q7_cartpole": 1}),
-        Entry("rounded_two_decimals", _round(base), None, ALL_ANSWERS,
-              {"q3_v_uniform": "Correct"}),
-        Entry("enter_reading", _with(undeclared, **{f"gridworld__{k}": v
-                                                    for k, v in d["enter"].items()}),
-              None, ALL_ANSWERS, {"q6_v_star": "Reading: 'enter'"}),
-        Entry("transposed", _with(undeclared, gridworld__v_up=v_up_t), None,
-              {**ALL_ANSWERS, "q3_v_up": "transposed"}, {"q3_v_up": "transposed"}),
-        Entry("row_0_at_bottom", _with(undeclared, gridworld__v_star=g["v_star"][::-1]), None,
-              {**ALL_ANSWERS, "q6_v_star": "flipped"}, {"q6_v_star": "row 0 is at the bottom"}),
-        Entry("action_order", _with(undeclared, gridworld__q_star=q_perm), None,
-              {**ALL_ANSWERS, "q6_q_star": "action_order"},
-              {"q6_q_star": "south, north, west, east"}),
-        Entry("gamma_095", _with(undeclared, gridworld__v_uniform=d["gamma_095"]["v_uniform"],
-                                 gridworld__v_up=d["gamma_095"]["v_up"]), None,
-              {**ALL_ANSWERS, "q3_v_uniform": "gamma", "q3_v_up": "gamma"},
-              {"q3_v_uniform": "gamma = 0.950", "q3_v_up": "gamma = 0.950"}),
-        Entry("readings_differ_q3_q6", _with(
-            undeclared, **{f"gridworld__{k}": d["enter"][k]
-                           for k in ("v_star", "q_star", "policy_star")}), None,
-              {**ALL_ANSWERS, "q6_v_star": "inconsistent_reading",
-               "q6_q_star": "inconsistent_reading", "q6_policy_star": "inconsistent_reading"},
-              {"q6_v_star": "other gridworld answers", "q3_v_uniform": "Reading: 'in'"}),
-        Entry("readings_mixed_in_one_grid", _with(undeclared, gridworld__v_uniform=mixed.tolist()),
-              None, {**ALL_ANSWERS, "q3_v_uniform": "inconsistent_reading"},
-              {"q3_v_uniform": "mixed with the other's"}),
-        Entry("value_iteration_stopped_early", _with(
-            undeclared, gridworld__v_star=d["vi_iterate_10"]), None,
-              {**ALL_ANSWERS, "q6_v_star": "early_stop"},
-              {"q6_v_star": "V_10, after 10 sweeps"}),
-        Entry("chain_columns_swapped", _with(
-            base, chain__q_star=[row[::-1] for row in base["chain"]["q_star"]]), None,
-              {**ALL_ANSWERS, "q7_chain_q_star": "action_order"},
-              {"q7_chain_q_star": "(right, left)"}),
-        Entry("policy_star_one_action_per_cell", _with(
-            base, gridworld__policy_star=[[c[0] for c in row] for row in g["policy_star"]]), None,
-              {**ALL_ANSWERS, "q6_policy_star": "subset_of_ties"},
-              {"q6_policy_star": "leave out tied optimal actions"}),
-        Entry("malformed_json", (HERE / "malformed_answers.json").read_text(),
-              "hand_controller.py", {"q7_cartpole": 1},
-              {"q3_v_uniform": "not valid JSON: Expecting", "q7_cartpole": "100 of 100"}),
-        Entry("wrong_shapes", _with(base, gridworld__v_uniform=g["v_uniform"][:4],
-                                    gridworld__q_star=np.reshape(g["q_star"], (5, 5, 4)).tolist(),
-                                    chain__q_star=np.asarray(base["chain"]["q_star"]).T.tolist()),
-              None, {**ALL_ANSWERS, "q3_v_uniform": 0, "q6_q_star": 0, "q7_chain_q_star": 0},
-              {"q3_v_uniform": "gridworld.v_uniform has 4 entries; expected 5",
-               "q6_q_star": "reshape the 5x5x4 array to 25x4",
-               "q7_chain_q_star": "transpose it"}),
-        Entry("nan", _with(base, gridworld__v_star=[
-            [float("nan") if (r, c) == (1, 2) else v for c, v in enumerate(row)]
-            for r, row in enumerate(g["v_star"])]), None, {**ALL_ANSWERS, "q6_v_star": 0},
-              {"q6_v_star": "gridworld.v_star[1][2] is nan; expected a finite number"}),
-        Entry("missing_parts", {"chain": {"q_star": base["chain"]["q_star"]}}, None,
-              {"q7_chain_q_star": 1},
-              {"q3_v_uniform": "gridworld.v_uniform is missing",
-               "ec_n_step_rms": "random_walk.n_step_rms is missing",
-               "q7_cartpole": "policy.py is missing"}),
-        Entry("strings_and_nulls", _with(base, gridworld__v_up=[
-            ["8.8" if (r, c) == (0, 1) else v for c, v in enumerate(row)]
-            for r, row in enumerate(g["v_up"])], gridworld__v_star=None,
-            chain__q_star=[[None, None]] * 5), None,
-              {**ALL_ANSWERS, "q3_v_up": 0, "q6_v_star": 0, "q7_chain_q_star": 0},
-              {"q3_v_up": "gridworld.v_up[0][1] is the string '8.8'; expected a number",
-               "q6_v_star": "gridworld.v_star is missing",
-               "q7_chain_q_star": "chain.q_star[0][0] is null"}),
-        Entry("no_answers_file", None, "hand_controller.py", {"q7_cartpole": 1},
-              {"q6_v_star": "answers.json is missing"}),
-        Entry("policy_always_left", None, "always_left.py", {},
-              {"q7_cartpole": "0 of 100 episodes"}),
-        Entry("policy_sleeps", None, "sleeps.py", {},
-              {"q7_cartpole": "did not finish the episodes within 3 s"}, time_limit=3),
-        Entry("policy_raises", None, "raises.py", {},
-              {"q7_cartpole": "ZeroDivisionError: float division by zero (policy.py line 7"}),
-        Entry("policy_returns_two", None, "returns_two.py", {},
-              {"q7_cartpole": "act returned 2 in episode 1, frame 1"}),
-        Entry("policy_writes_outside", None, "writes_outside.py", {},
-              {"q7_cartpole": "tried to act outside its folder"}),
-        Entry("policy_writes_inside", None, "writes_inside.py", {"q7_cartpole": 1},
-              {"q7_cartpole": "100 of 100"}),
-    ]  # fmt: skip
+        Entry("rounded_two_decimals", _round(base), None, ALL_ANSWERS, {"q3_v_uniform": "Correct"}),
+        Entry(
+            "enter_reading",
+            _with(undeclared, **{f"gridworld__{k}": v for k, v in d["enter"].items()}),
+            None,
+            ALL_ANSWERS,
+            {"q6_v_star": "Reading: 'enter'"},
+        ),
+        Entry(
+            "transposed",
+            _with(undeclared, gridworld__v_up=v_up_t),
+            None,
+            {**ALL_ANSWERS, "q3_v_up": "transposed"},
+            {"q3_v_up": "transposed"},
+        ),
+        Entry(
+            "row_0_at_bottom",
+            _with(undeclared, gridworld__v_star=g["v_star"][::-1]),
+            None,
+            {**ALL_ANSWERS, "q6_v_star": "flipped"},
+            {"q6_v_star": "row 0 is at the bottom"},
+        ),
+        Entry(
+            "action_order",
+            _with(undeclared, gridworld__q_star=q_perm),
+            None,
+            {**ALL_ANSWERS, "q6_q_star": "action_order"},
+            {"q6_q_star": "south, north, west, east"},
+        ),
+        Entry(
+            "gamma_095",
+            _with(
+                undeclared,
+                gridworld__v_uniform=d["gamma_095"]["v_uniform"],
+                gridworld__v_up=d["gamma_095"]["v_up"],
+            ),
+            None,
+            {**ALL_ANSWERS, "q3_v_uniform": "gamma", "q3_v_up": "gamma"},
+            {"q3_v_uniform": "gamma = 0.950", "q3_v_up": "gamma = 0.950"},
+        ),
+        Entry(
+            "readings_differ_q3_q6",
+            _with(
+                undeclared,
+                **{f"gridworld__{k}": d["enter"][k] for k in ("v_star", "q_star", "policy_star")},
+            ),
+            None,
+            {
+                **ALL_ANSWERS,
+                "q6_v_star": "inconsistent_reading",
+                "q6_q_star": "inconsistent_reading",
+                "q6_policy_star": "inconsistent_reading",
+            },
+            {"q6_v_star": "other gridworld answers", "q3_v_uniform": "Reading: 'in'"},
+        ),
+        Entry(
+            "readings_mixed_in_one_grid",
+            _with(undeclared, gridworld__v_uniform=mixed.tolist()),
+            None,
+            {**ALL_ANSWERS, "q3_v_uniform": "inconsistent_reading"},
+            {"q3_v_uniform": "mixed with the other's"},
+        ),
+        Entry(
+            "value_iteration_stopped_early",
+            _with(undeclared, gridworld__v_star=d["vi_iterate_10"]),
+            None,
+            {**ALL_ANSWERS, "q6_v_star": "early_stop"},
+            {"q6_v_star": "V_10, after 10 sweeps"},
+        ),
+        Entry(
+            "chain_columns_swapped",
+            _with(base, chain__q_star=[row[::-1] for row in base["chain"]["q_star"]]),
+            None,
+            {**ALL_ANSWERS, "q7_chain_q_star": "action_order"},
+            {"q7_chain_q_star": "(right, left)"},
+        ),
+        Entry(
+            "policy_star_one_action_per_cell",
+            _with(base, gridworld__policy_star=[[c[0] for c in row] for row in g["policy_star"]]),
+            None,
+            {**ALL_ANSWERS, "q6_policy_star": "subset_of_ties"},
+            {"q6_policy_star": "leave out tied optimal actions"},
+        ),
+        Entry(
+            "malformed_json",
+            (HERE / "malformed_answers.json").read_text(),
+            "hand_controller.py",
+            {"q7_cartpole": 1},
+            {"q3_v_uniform": "not valid JSON: Expecting", "q7_cartpole": "100 of 100"},
+        ),
+        Entry(
+            "wrong_shapes",
+            _with(
+                base,
+                gridworld__v_uniform=g["v_uniform"][:4],
+                gridworld__q_star=np.reshape(g["q_star"], (5, 5, 4)).tolist(),
+                chain__q_star=np.asarray(base["chain"]["q_star"]).T.tolist(),
+            ),
+            None,
+            {**ALL_ANSWERS, "q3_v_uniform": 0, "q6_q_star": 0, "q7_chain_q_star": 0},
+            {
+                "q3_v_uniform": "gridworld.v_uniform has 4 entries; expected 5",
+                "q6_q_star": "reshape the 5x5x4 array to 25x4",
+                "q7_chain_q_star": "transpose it",
+            },
+        ),
+        Entry(
+            "nan",
+            _with(
+                base,
+                gridworld__v_star=[
+                    [float("nan") if (r, c) == (1, 2) else v for c, v in enumerate(row)]
+                    for r, row in enumerate(g["v_star"])
+                ],
+            ),
+            None,
+            {**ALL_ANSWERS, "q6_v_star": 0},
+            {"q6_v_star": "gridworld.v_star[1][2] is nan; expected a finite number"},
+        ),
+        Entry(
+            "missing_parts",
+            {"chain": {"q_star": base["chain"]["q_star"]}},
+            None,
+            {"q7_chain_q_star": 1},
+            {
+                "q3_v_uniform": "gridworld.v_uniform is missing",
+                "ec_n_step_rms": "random_walk.n_step_rms is missing",
+                "q7_cartpole": "policy.py is missing",
+            },
+        ),
+        Entry(
+            "strings_and_nulls",
+            _with(
+                base,
+                gridworld__v_up=[
+                    ["8.8" if (r, c) == (0, 1) else v for c, v in enumerate(row)]
+                    for r, row in enumerate(g["v_up"])
+                ],
+                gridworld__v_star=None,
+                chain__q_star=[[None, None]] * 5,
+            ),
+            None,
+            {**ALL_ANSWERS, "q3_v_up": 0, "q6_v_star": 0, "q7_chain_q_star": 0},
+            {
+                "q3_v_up": "gridworld.v_up[0][1] is the string '8.8'; expected a number",
+                "q6_v_star": "gridworld.v_star is missing",
+                "q7_chain_q_star": "chain.q_star[0][0] is null",
+            },
+        ),
+        Entry(
+            "no_answers_file",
+            None,
+            "hand_controller.py",
+            {"q7_cartpole": 1},
+            {"q6_v_star": "answers.json is missing"},
+        ),
+        Entry(
+            "policy_always_left", None, "always_left.py", {}, {"q7_cartpole": "0 of 100 episodes"}
+        ),
+        Entry(
+            "policy_sleeps",
+            None,
+            "sleeps.py",
+            {},
+            {"q7_cartpole": "did not finish the episodes within 3 s"},
+            time_limit=3,
+        ),
+        Entry(
+            "policy_raises",
+            None,
+            "raises.py",
+            {},
+            {"q7_cartpole": "ZeroDivisionError: float division by zero (policy.py line 7"},
+        ),
+        Entry(
+            "policy_returns_two",
+            None,
+            "returns_two.py",
+            {},
+            {"q7_cartpole": "act returned 2 in episode 1, frame 1"},
+        ),
+        Entry(
+            "policy_writes_outside",
+            None,
+            "writes_outside.py",
+            {},
+            {"q7_cartpole": "tried to act outside its folder"},
+        ),
+        Entry(
+            "policy_writes_inside",
+            None,
+            "writes_inside.py",
+            {"q7_cartpole": 1},
+            {"q7_cartpole": "100 of 100"},
+        ),
+    ]
     if rms:
         with_rms = answers_in(rms=True)
-        out[0] = Entry("correct", with_rms, "hand_controller.py",
-                       {p: 1 for p in PARTS}, {"ec_n_step_rms": "within the tolerance"})  # fmt: skip
+        out[0] = Entry(
+            "correct",
+            with_rms,
+            "hand_controller.py",
+            {p: 1 for p in PARTS},
+            {"ec_n_step_rms": "within the tolerance"},
+        )
         out.append(
-            Entry("rms_from_other_seeds", _with(with_rms, random_walk__n_step_rms=d[
-                "n_step_rms_seed_1"]), None, {**ALL_ANSWERS, "ec_n_step_rms": 1,
-                                             "ec_lambda_return_rms": 1})  # fmt: skip
+            Entry(
+                "rms_from_other_seeds",
+                _with(with_rms, random_walk__n_step_rms=d["n_step_rms_seed_1"]),
+                None,
+                {**ALL_ANSWERS, "ec_n_step_rms": 1, "ec_lambda_return_rms": 1},
+            )
         )
         # Off by half for lambda >= 0.9 only: partial credit, in proportion to the right points.
-        scaled = {lam: {a: v * (1.5 if float(lam) >= 0.9 else 1.0) for a, v in row.items()}
-                  for lam, row in with_rms["random_walk"]["lambda_return_rms"].items()}  # fmt: skip
+        scaled = {
+            lam: {a: v * (1.5 if float(lam) >= 0.9 else 1.0) for a, v in row.items()}
+            for lam, row in with_rms["random_walk"]["lambda_return_rms"].items()
+        }
         out.append(
-            Entry("rms_off_by_half_for_large_lambda", _with(with_rms, random_walk__lambda_return_rms=scaled),
-                  None, {**ALL_ANSWERS, "ec_n_step_rms": 1, "ec_lambda_return_rms": "measured"},
-                  {"ec_lambda_return_rms": "Furthest off"})  # fmt: skip
+            Entry(
+                "rms_off_by_half_for_large_lambda",
+                _with(with_rms, random_walk__lambda_return_rms=scaled),
+                None,
+                {**ALL_ANSWERS, "ec_n_step_rms": 1, "ec_lambda_return_rms": "measured"},
+                {"ec_lambda_return_rms": "Furthest off"},
+            )
         )
     return out
 

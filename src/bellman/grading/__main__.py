@@ -30,13 +30,19 @@ def grade(folder: Path, out: Path, weights: Path | None = None) -> int:
 
     args = [
         str(SUITE),
-        "-p", "bellman.grading.plugin",
-        "-p", "no:cacheprovider",
-        "-o", "addopts=",
-        "-q", "--tb=no", "--no-header", "--assert=plain",
+        "-p",
+        "bellman.grading.plugin",
+        "-p",
+        "no:cacheprovider",
+        "-o",
+        "addopts=",
+        "-q",
+        "--tb=no",
+        "--no-header",
+        "--assert=plain",
         f"--submission={folder}",
         f"--grade-out={out}",
-    ]  # fmt: skip
+    ]
     if weights is not None:
         args.append(f"--weights={weights}")
     code = pytest.main(args)
@@ -44,7 +50,7 @@ def grade(folder: Path, out: Path, weights: Path | None = None) -> int:
 
 
 def grade_all(folder: Path, out_dir: Path, weights: Path | None = None) -> int:
-    """Grade every sub-folder of ``folder``; write ``<out_dir>/<name>/results.json`` and scores.csv."""
+    """Grade every sub-folder of ``folder`` into ``<out_dir>/<name>/results.json``, scores.csv."""
     import json
 
     subs = sorted(p for p in folder.iterdir() if p.is_dir() and not p.name.startswith("."))

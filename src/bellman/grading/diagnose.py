@@ -85,9 +85,15 @@ def q_views(answer: np.ndarray) -> list[View]:
         # The student's column k holds the action named order[k].
         order = [ACTIONS[p] for p in perm]
         undo = np.argsort(perm)
-        words_a = () if perm == tuple(range(4)) else (f"the action columns are in the order "
-                                                      f"{', '.join(order)} (expected "
-                                                      f"{', '.join(ACTIONS)})",)
+        words_a = (
+            ()
+            if perm == tuple(range(4))
+            else (
+                f"the action columns are in the order "
+                f"{', '.join(order)} (expected "
+                f"{', '.join(ACTIONS)})",
+            )
+        )
         credit_a = () if not words_a else ("action_order",)
         for v in grid_views(grid):
             out.append(
@@ -179,8 +185,10 @@ def _max_err(stack: np.ndarray, ref: np.ndarray) -> np.ndarray:
 def mixed_cells(
     answer: np.ndarray, first: np.ndarray, second: np.ndarray, atol: float
 ) -> tuple[list[tuple[int, ...]], list[tuple[int, ...]]] | None:
-    """Cells matching only ``first`` and cells matching only ``second``, when every cell
-    matches one of them and both lists are non-empty (values of two readings mixed)."""
+    """Cells matching only ``first`` and cells matching only ``second`` (two readings mixed).
+
+    ``None`` unless every cell matches one of them and both lists are non-empty.
+    """
     a = np.abs(answer - first) <= atol
     b = np.abs(answer - second) <= atol
     if np.all(a | b) and np.any(a & ~b) and np.any(b & ~a):

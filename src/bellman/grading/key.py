@@ -41,10 +41,14 @@ GAMMA_GRID: tuple[float, ...] = tuple(np.round(np.arange(0.5, 0.995, 0.01), 2)) 
 
 @cache
 def grid_values(reading: str, policy: str, gamma: float = GAMMA) -> np.ndarray:
-    """``(5, 5)`` values of the ``"uniform"`` or ``"up"`` policy: ``v = (I - gamma P_pi)^-1 r_pi``."""
+    """``(5, 5)`` values of the ``"uniform"`` or ``"up"`` policy, ``(I - gamma P_pi) v = r_pi``."""
     world = Gridworld(interpretation=reading)
     mdp = world.to_mdp(float(gamma))
-    pi = uniform_policy(mdp) if policy == "uniform" else policy_from_probabilities(mdp, UP_PROBABILITIES)
+    pi = (
+        uniform_policy(mdp)
+        if policy == "uniform"
+        else policy_from_probabilities(mdp, UP_PROBABILITIES)
+    )
     return _frozen(world.grid(policy_evaluation(mdp, pi)))
 
 
@@ -108,11 +112,12 @@ class RMSKey:
     n_runs: int
 
 
-def per_run_rms(
-    config: rw.RandomWalkConfig, batches: list, learner, params: tuple
-) -> np.ndarray:
-    """``(n_runs, len(params), len(alphas))``: :func:`bellman.experiments.random_walk.rms_study`
-    before its mean over runs (the same protocol; the tests check the mean equals it)."""
+def per_run_rms(config: rw.RandomWalkConfig, batches: list, learner, params: tuple) -> np.ndarray:
+    """Each run's RMS error, ``(n_runs, len(params), len(alphas))``.
+
+    :func:`bellman.experiments.random_walk.rms_study` before its mean over the runs (the same
+    protocol; a test checks that the mean equals it).
+    """
     walk = config.walk()
     truth = walk.true_values()
     alphas = np.asarray(config.alphas, dtype=float)

@@ -48,7 +48,7 @@ def our_answers(rms: bool = True) -> dict[str, Any]:
     return out
 
 
-POLICY_TEMPLATE = '''"""A greedy CartPole-v1 agent: tabular Q-learning, exported by bellman.grading.ours.
+POLICY_TEMPLATE = '''"""A greedy CartPole-v1 agent (tabular Q-learning) exported by bellman.grading.
 
 The discretizer's interior bin edges and the Q-table are in policy_table.json beside this
 file; the state is the row-major index of the bin of each binned variable, and the action

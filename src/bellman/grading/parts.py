@@ -77,15 +77,31 @@ class Context:
 def _grid_answers() -> list[tuple[str, Callable[[Any, str], np.ndarray], Callable, Callable]]:
     """(field, parser, views, reference) of the gridworld answers with values, Q3 first."""
     return [
-        ("gridworld.v_uniform", lambda v, n: numbers(v, n, (5, 5), GRID, GRID_HINTS), grid_views,
-         lambda r, g: key.grid_values(r, "uniform", g)),
-        ("gridworld.v_up", lambda v, n: numbers(v, n, (5, 5), GRID, GRID_HINTS), grid_views,
-         lambda r, g: key.grid_values(r, "up", g)),
-        ("gridworld.v_star", lambda v, n: numbers(v, n, (5, 5), GRID, GRID_HINTS), grid_views,
-         lambda r, g: key.optimal(r, g).v),
-        ("gridworld.q_star", lambda v, n: numbers(v, n, (25, 4), Q_AXES, Q_HINTS), q_views,
-         lambda r, g: key.optimal(r, g).q),
-    ]  # fmt: skip
+        (
+            "gridworld.v_uniform",
+            lambda v, n: numbers(v, n, (5, 5), GRID, GRID_HINTS),
+            grid_views,
+            lambda r, g: key.grid_values(r, "uniform", g),
+        ),
+        (
+            "gridworld.v_up",
+            lambda v, n: numbers(v, n, (5, 5), GRID, GRID_HINTS),
+            grid_views,
+            lambda r, g: key.grid_values(r, "up", g),
+        ),
+        (
+            "gridworld.v_star",
+            lambda v, n: numbers(v, n, (5, 5), GRID, GRID_HINTS),
+            grid_views,
+            lambda r, g: key.optimal(r, g).v,
+        ),
+        (
+            "gridworld.q_star",
+            lambda v, n: numbers(v, n, (25, 4), Q_AXES, Q_HINTS),
+            q_views,
+            lambda r, g: key.optimal(r, g).q,
+        ),
+    ]
 
 
 def decide_reading(sub: Submission, weights: Weights) -> tuple[str, str]:
@@ -134,9 +150,7 @@ def _missing(ctx: Context, part: str, name: str, title: str, field: str) -> Part
     return None
 
 
-def _verdict(
-    part: str, title: str, pts: float, ctx: Context, fit, extra: str = ""
-) -> PartResult:
+def _verdict(part: str, title: str, pts: float, ctx: Context, fit, extra: str = "") -> PartResult:
     share = fit.credit(ctx.weights.credit)
     reading_line = f"Reading: {ctx.reading!r} ({ctx.reading_why})."
     if not fit.credits:
@@ -144,11 +158,17 @@ def _verdict(
     else:
         mistakes = "; ".join(w for w in fit.words if w)
         text = (
-            f"Right values up to a recognised mistake: {mistakes}. "
-            f"{share:.0%} of the points kept."
+            f"Right values up to a recognised mistake: {mistakes}. {share:.0%} of the points kept."
         )
-    return PartResult(part, title, round(pts * share, 4), pts, " ".join(
-        s for s in (text, extra, reading_line if part.startswith(("q3", "q6")) else "") if s))
+    return PartResult(
+        part,
+        title,
+        round(pts * share, 4),
+        pts,
+        " ".join(
+            s for s in (text, extra, reading_line if part.startswith(("q3", "q6")) else "") if s
+        ),
+    )
 
 
 def grade_values(
@@ -182,21 +202,35 @@ def grade_values(
         if mix is not None:
             cells = ", ".join(str(list(c)) for c in mix[1][:6])
             share = w.credit["inconsistent_reading"]
-            return PartResult(part, title, round(pts * share, 4), pts, (
-                f"One reading's values mixed with the other's: entries {cells}"
-                f"{' ...' if len(mix[1]) > 6 else ''} are those of the other reading, the rest "
-                f"those of the {key.READING_NAMES[chosen]}. Use one reading throughout. "
-                f"{share:.0%} of the points kept."))  # fmt: skip
+            return PartResult(
+                part,
+                title,
+                round(pts * share, 4),
+                pts,
+                (
+                    f"One reading's values mixed with the other's: entries {cells}"
+                    f"{' ...' if len(mix[1]) > 6 else ''} are those of the other reading, the rest "
+                    f"those of the {key.READING_NAMES[chosen]}. Use one reading throughout. "
+                    f"{share:.0%} of the points kept."
+                ),
+            )
     if early_stop:
         res = _early_stop(ctx, part, title, pts, answer, ref)
         if res is not None:
             return res
     right = float(np.mean(np.abs(answer - ref) <= w.atol))
-    return PartResult(part, title, round(pts * right, 4), pts, (
-        f"Not the key's values, and no recognised mistake explains them: "
-        f"{off_entries(answer, ref, w.atol)} (||yours - key||_inf = "
-        f"{float(np.max(np.abs(answer - ref))):.4g}). Points in proportion to the entries "
-        f"that are right ({right:.0%})."))  # fmt: skip
+    return PartResult(
+        part,
+        title,
+        round(pts * right, 4),
+        pts,
+        (
+            f"Not the key's values, and no recognised mistake explains them: "
+            f"{off_entries(answer, ref, w.atol)} (||yours - key||_inf = "
+            f"{float(np.max(np.abs(answer - ref))):.4g}). Points in proportion to the entries "
+            f"that are right ({right:.0%})."
+        ),
+    )
 
 
 def _early_stop(
@@ -211,16 +245,25 @@ def _early_stop(
     share = w.credit["early_stop"]
     if errs[t] <= w.atol:
         how = f"it equals value iteration's V_{t}, after {t} sweeps from V_0 = 0"
-    elif np.all(answer <= ref + w.atol) and np.all(answer >= -w.atol) and gap <= 0.1 * float(
-        np.max(np.abs(ref))
+    elif (
+        np.all(answer <= ref + w.atol)
+        and np.all(answer >= -w.atol)
+        and gap <= 0.1 * float(np.max(np.abs(ref)))
     ):
         how = "it lies below v* in every cell, as value iteration from V_0 = 0 stopped early does"
     else:
         return None
-    return PartResult(part, title, round(pts * share, 4), pts, (
-        f"Value iteration stopped too early: {how}; it is ||V - v*||_inf = {gap:.4f} away from "
-        f"v*. Stop when gamma/(1 - gamma) ||V_t - V_(t-1)||_inf is below the accuracy you want "
-        f"(the Q5 bound). {share:.0%} of the points kept."))  # fmt: skip
+    return PartResult(
+        part,
+        title,
+        round(pts * share, 4),
+        pts,
+        (
+            f"Value iteration stopped too early: {how}; it is ||V - v*||_inf = {gap:.4f} away from "
+            f"v*. Stop when gamma/(1 - gamma) ||V_t - V_(t-1)||_inf is below the accuracy you want "
+            f"(the Q5 bound). {share:.0%} of the points kept."
+        ),
+    )
 
 
 # --- the parts ------------------------------------------------------------------------------------
@@ -236,9 +279,8 @@ def _values_part(part: str, title: str, index: int, early_stop: bool = False):
 
 def grade_policy_star(ctx: Context) -> PartResult:
     """The optimal actions per cell: every listed action optimal; all ties listed for full marks."""
-    part, title, field = "q6_policy_star", "Q6 optimal actions (gridworld.policy_star)", (
-        "gridworld.policy_star"
-    )
+    part, field = "q6_policy_star", "gridworld.policy_star"
+    title = "Q6 optimal actions (gridworld.policy_star)"
     pts = ctx.weights.points[part]
     if (res := _missing(ctx, part, field, title, field)) is not None:
         return res
@@ -263,14 +305,21 @@ def grade_policy_star(ctx: Context) -> PartResult:
             notes = [words] if words else []
             if reading_ != ctx.reading:
                 credits.append("inconsistent_reading")
-                notes.append(f"these are the optimal actions of the {key.READING_NAMES[reading_]}"
-                             ", not of the reading of your other gridworld answers")  # fmt: skip
-            left_out = [(r, c, o - s) for r, row in enumerate(opt) for c, o in enumerate(row)
-                        if (s := view[r, c]) != o]  # fmt: skip
+                notes.append(
+                    f"these are the optimal actions of the {key.READING_NAMES[reading_]}"
+                    ", not of the reading of your other gridworld answers"
+                )
+            left_out = [
+                (r, c, o - s)
+                for r, row in enumerate(opt)
+                for c, o in enumerate(row)
+                if (s := view[r, c]) != o
+            ]
             if left_out:
                 credits.append("subset_of_ties")
-                some = "; ".join(f"[{r}][{c}] also {', '.join(sorted(m))}"
-                                 for r, c, m in left_out[:4])  # fmt: skip
+                some = "; ".join(
+                    f"[{r}][{c}] also {', '.join(sorted(m))}" for r, c, m in left_out[:4]
+                )
                 notes.append(f"{len(left_out)} cells leave out tied optimal actions ({some})")
             share = math.prod(credit[k] for k in credits)
             if best is None or share > best[0]:
@@ -285,10 +334,17 @@ def grade_policy_star(ctx: Context) -> PartResult:
     wrong = [(r, c) for r in range(5) for c in range(5) if not grid[r, c] <= opt[r][c]]
     share = 1 - len(wrong) / 25
     where = ", ".join(f"[{r}][{c}]" for r, c in wrong[:6])
-    return PartResult(part, title, round(pts * share, 4), pts, (
-        f"{len(wrong)} of 25 cells list an action that is not optimal ({where}"
-        f"{' ...' if len(wrong) > 6 else ''}) under the {key.READING_NAMES[ctx.reading]}. "
-        f"Points in proportion to the right cells ({share:.0%})."))  # fmt: skip
+    return PartResult(
+        part,
+        title,
+        round(pts * share, 4),
+        pts,
+        (
+            f"{len(wrong)} of 25 cells list an action that is not optimal ({where}"
+            f"{' ...' if len(wrong) > 6 else ''}) under the {key.READING_NAMES[ctx.reading]}. "
+            f"Points in proportion to the right cells ({share:.0%})."
+        ),
+    )
 
 
 def _chain_views(answer: np.ndarray) -> list[View]:
@@ -305,10 +361,15 @@ def _chain_views(answer: np.ndarray) -> list[View]:
 def grade_chain(ctx: Context) -> PartResult:
     """q* of the part-7 chain, against policy iteration on its model."""
     return grade_values(
-        ctx, "q7_chain_q_star", "Q7 chain q* (chain.q_star)", "chain.q_star",
-        lambda v, n: numbers(v, n, (5, 2), CHAIN_AXES, CHAIN_HINTS), _chain_views,
-        lambda r, g: key.chain_q_star(g), readings=("chain",),
-    )  # fmt: skip
+        ctx,
+        "q7_chain_q_star",
+        "Q7 chain q* (chain.q_star)",
+        "chain.q_star",
+        lambda v, n: numbers(v, n, (5, 2), CHAIN_AXES, CHAIN_HINTS),
+        _chain_views,
+        lambda r, g: key.chain_q_star(g),
+        readings=("chain",),
+    )
 
 
 #: The textbook's step sizes (Sutton & Barto, Figures 7.2 and 12.3): the points a submission
@@ -352,14 +413,17 @@ def grade_rms(ctx: Context, part: str, title: str, field: str, param: str) -> Pa
                 worst = (dev, p, a, given, ref.mean[i, j], band[i, j])
     share = right / graded if graded else 0.0
     score = pts if share >= w.rms_full_share else pts * share
-    parts = [f"{right} of {graded} graded points within the tolerance ({share:.0%}; "
-             f"{w.rms_full_share:.0%} gives full marks)."]  # fmt: skip
+    parts = [
+        f"{right} of {graded} graded points within the tolerance ({share:.0%}; "
+        f"{w.rms_full_share:.0%} gives full marks)."
+    ]
     if missing:
         parts.append(f"Missing: {'; '.join(missing[:5])}{' ...' if len(missing) > 5 else ''}.")
     if worst is not None:
         _, p, a, given, mean, b = worst
-        parts.append(f"Furthest off: {param}={p}, alpha={a}: yours {given:.4f}, ours "
-                     f"{mean:.4f} +- {b:.4f}.")  # fmt: skip
+        parts.append(
+            f"Furthest off: {param}={p}, alpha={a}: yours {given:.4f}, ours {mean:.4f} +- {b:.4f}."
+        )
     return PartResult(part, title, round(score, 4), pts, " ".join(parts))
 
 
@@ -396,13 +460,27 @@ PARTS: tuple[tuple[str, Callable[[Context], PartResult]], ...] = (
     ("q6_policy_star", grade_policy_star),
     ("q7_chain_q_star", grade_chain),
     ("q7_cartpole", grade_cartpole),
-    ("ec_n_step_rms", lambda ctx: grade_rms(
-        ctx, "ec_n_step_rms", "EC n-step TD RMS (random_walk.n_step_rms)",
-        "random_walk.n_step_rms", "n")),
-    ("ec_lambda_return_rms", lambda ctx: grade_rms(
-        ctx, "ec_lambda_return_rms", "EC lambda-return RMS (random_walk.lambda_return_rms)",
-        "random_walk.lambda_return_rms", "lambda")),
-)  # fmt: skip
+    (
+        "ec_n_step_rms",
+        lambda ctx: grade_rms(
+            ctx,
+            "ec_n_step_rms",
+            "EC n-step TD RMS (random_walk.n_step_rms)",
+            "random_walk.n_step_rms",
+            "n",
+        ),
+    ),
+    (
+        "ec_lambda_return_rms",
+        lambda ctx: grade_rms(
+            ctx,
+            "ec_lambda_return_rms",
+            "EC lambda-return RMS (random_walk.lambda_return_rms)",
+            "random_walk.lambda_return_rms",
+            "lambda",
+        ),
+    ),
+)
 
 
 def context(sub: Submission, weights: Weights) -> Context:
@@ -413,7 +491,9 @@ def context(sub: Submission, weights: Weights) -> Context:
     return ctx
 
 
-def grade(sub: Submission, weights: Weights, only: tuple[str, ...] | None = None) -> list[PartResult]:
+def grade(
+    sub: Submission, weights: Weights, only: tuple[str, ...] | None = None
+) -> list[PartResult]:
     """Grade every part (or those in ``only``) of ``sub``."""
     ctx = context(sub, weights)
     return [fn(ctx) for part, fn in PARTS if only is None or part in only]

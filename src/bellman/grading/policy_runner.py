@@ -23,16 +23,42 @@ import traceback
 #: Audit events that modify the file system at a path (the path is their first argument; for
 #: renames and links both the first and the second are destinations).
 _PATH_EVENTS = {
-    "os.remove": 1, "os.rmdir": 1, "os.mkdir": 1, "os.chmod": 1, "os.chown": 1,
-    "os.truncate": 1, "os.utime": 1, "os.chflags": 1, "os.lchflags": 1, "os.setxattr": 1,
-    "os.removexattr": 1, "shutil.rmtree": 1, "os.rename": 2, "os.link": 2, "os.symlink": 2,
-    "shutil.copyfile": 2, "shutil.copymode": 2, "shutil.copystat": 2, "shutil.move": 2,
-}  # fmt: skip
+    "os.remove": 1,
+    "os.rmdir": 1,
+    "os.mkdir": 1,
+    "os.chmod": 1,
+    "os.chown": 1,
+    "os.truncate": 1,
+    "os.utime": 1,
+    "os.chflags": 1,
+    "os.lchflags": 1,
+    "os.setxattr": 1,
+    "os.removexattr": 1,
+    "shutil.rmtree": 1,
+    "os.rename": 2,
+    "os.link": 2,
+    "os.symlink": 2,
+    "shutil.copyfile": 2,
+    "shutil.copymode": 2,
+    "shutil.copystat": 2,
+    "shutil.move": 2,
+}
 _DENIED_EVENTS = (
-    "subprocess.Popen", "os.system", "os.exec", "os.posix_spawn", "os.spawn", "os.fork",
-    "os.forkpty", "os.kill", "os.killpg", "pty.spawn", "socket.connect", "socket.bind",
-    "socket.sendto", "os.startfile",
-)  # fmt: skip
+    "subprocess.Popen",
+    "os.system",
+    "os.exec",
+    "os.posix_spawn",
+    "os.spawn",
+    "os.fork",
+    "os.forkpty",
+    "os.kill",
+    "os.killpg",
+    "pty.spawn",
+    "socket.connect",
+    "socket.bind",
+    "socket.sendto",
+    "os.startfile",
+)
 _WRITE_FLAGS = os.O_WRONLY | os.O_RDWR | os.O_APPEND | os.O_CREAT | os.O_TRUNC
 
 
@@ -115,17 +141,29 @@ def main(argv: list[str]) -> int:
             raise PermissionError(f"policy.py may not use {event}")
 
     def refused(stage: str) -> int:
-        return finish({"status": "refused", "reason": f"{stage}: it tried to act outside its "
-                       f"folder ({'; '.join(violations[:3])})"})  # fmt: skip
+        return finish(
+            {
+                "status": "refused",
+                "reason": f"{stage}: it tried to act outside its "
+                f"folder ({'; '.join(violations[:3])})",
+            }
+        )
 
     def student_error(stage: str, exc: BaseException) -> int:
         if violations:
             return refused(stage)
         if isinstance(exc, MemoryError):
-            return finish({"status": "error", "reason": f"{stage}: it ran out of memory (limit "
-                           f"{args['memory_mb']} MB)"})  # fmt: skip
-        frames = [f for f in traceback.extract_tb(exc.__traceback__)
-                  if os.path.realpath(f.filename).startswith(folder + os.sep)]  # fmt: skip
+            return finish(
+                {
+                    "status": "error",
+                    "reason": f"{stage}: it ran out of memory (limit {args['memory_mb']} MB)",
+                }
+            )
+        frames = [
+            f
+            for f in traceback.extract_tb(exc.__traceback__)
+            if os.path.realpath(f.filename).startswith(folder + os.sep)
+        ]
         where = f" (policy.py line {frames[-1].lineno}: {frames[-1].line})" if frames else ""
         text = f"{type(exc).__name__}: {exc}"[:300]
         return finish({"status": "error", "reason": f"{stage}: {text}{where}"})
@@ -145,7 +183,9 @@ def main(argv: list[str]) -> int:
         return refused("while being imported")
     act = getattr(module, "act", None)
     if not callable(act):
-        return finish({"status": "error", "reason": "policy.py defines no function act(observation)"})
+        return finish(
+            {"status": "error", "reason": "policy.py defines no function act(observation)"}
+        )
 
     frames_per_episode = []
     for j, seed in enumerate(args["seeds"]):
@@ -159,13 +199,23 @@ def main(argv: list[str]) -> int:
             if violations:
                 return refused(f"in episode {j + 1}")
             if isinstance(action, bool | np.bool_) or not isinstance(action, int | np.integer):
-                return finish({"status": "invalid", "reason": f"act returned {action!r} "
-                               f"({type(action).__name__}) in episode {j + 1}, frame {t + 1}; "
-                               "expected the int 0 (push left) or 1 (push right)"})  # fmt: skip
+                return finish(
+                    {
+                        "status": "invalid",
+                        "reason": f"act returned {action!r} "
+                        f"({type(action).__name__}) in episode {j + 1}, frame {t + 1}; "
+                        "expected the int 0 (push left) or 1 (push right)",
+                    }
+                )
             if int(action) not in (0, 1):
-                return finish({"status": "invalid", "reason": f"act returned {int(action)} in "
-                               f"episode {j + 1}, frame {t + 1}; CartPole-v1's actions are 0 "
-                               "(push left) and 1 (push right)"})  # fmt: skip
+                return finish(
+                    {
+                        "status": "invalid",
+                        "reason": f"act returned {int(action)} in "
+                        f"episode {j + 1}, frame {t + 1}; CartPole-v1's actions are 0 "
+                        "(push left) and 1 (push right)",
+                    }
+                )
             obs, _, terminated, truncated, _ = env.step(int(action))
             t += 1
             if terminated or truncated:

@@ -29,21 +29,26 @@ class PolicyRun:
     reason: str = ""
 
 
-def run_policy(
-    folder: Path, seeds: list[int], time_limit: float, memory_mb: int
-) -> PolicyRun:
+def run_policy(folder: Path, seeds: list[int], time_limit: float, memory_mb: int) -> PolicyRun:
     """Run ``folder/policy.py``'s ``act`` greedily on CartPole-v1, one episode per seed."""
     with tempfile.TemporaryDirectory(prefix="bellman-grade-") as tmp:
         copy = Path(tmp) / "submission"
         shutil.copytree(folder, copy, symlinks=False, ignore=shutil.ignore_patterns("__pycache__"))
         args = json.dumps(
-            {"seeds": [int(s) for s in seeds], "memory_mb": memory_mb,
-             "cpu_seconds": max(1, int(time_limit))}  # fmt: skip
+            {
+                "seeds": [int(s) for s in seeds],
+                "memory_mb": memory_mb,
+                "cpu_seconds": max(1, int(time_limit)),
+            }
         )
-        env = {k: v for k, v in os.environ.items() if k in ("PATH", "HOME", "LANG", "LC_ALL",
-                                                            "TZ", "SYSTEMROOT")}  # fmt: skip
-        env.update(OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1",
-                   PYTHONHASHSEED="0")  # fmt: skip
+        env = {
+            k: v
+            for k, v in os.environ.items()
+            if k in ("PATH", "HOME", "LANG", "LC_ALL", "TZ", "SYSTEMROOT")
+        }
+        env.update(
+            OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1", PYTHONHASHSEED="0"
+        )
         proc = subprocess.Popen(
             [sys.executable, "-I", "-B", "-m", "bellman.grading.policy_runner", args],
             cwd=copy,

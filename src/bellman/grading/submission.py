@@ -27,12 +27,22 @@ SECTIONS = ("gridworld", "chain", "cartpole", "random_walk", "provenance")
 #: Names a student may use for the four moves (any case).
 ACTION_SYNONYMS = {
     **{a: a for a in ACTIONS},
-    "n": "north", "s": "south", "e": "east", "w": "west",
-    "up": "north", "down": "south", "right": "east", "left": "west",
-}  # fmt: skip
+    "n": "north",
+    "s": "south",
+    "e": "east",
+    "w": "west",
+    "up": "north",
+    "down": "south",
+    "right": "east",
+    "left": "west",
+}
 READING_SYNONYMS = {
-    "in": "in", "main": "in", "enter": "enter", "alternate": "enter", "into": "enter",
-}  # fmt: skip
+    "in": "in",
+    "main": "in",
+    "enter": "enter",
+    "alternate": "enter",
+    "into": "enter",
+}
 
 
 class AnswerError(ValueError):
@@ -63,7 +73,7 @@ class Submission:
 
 
 def load(folder: Path | str) -> Submission:
-    """Read ``folder/answers.json`` into a :class:`Submission`; problems are recorded, not raised."""
+    """Read ``folder/answers.json`` into a :class:`Submission`; problems are recorded."""
     folder = Path(folder)
     sub = Submission(folder)
     if not folder.is_dir():
@@ -214,6 +224,10 @@ def action_sets(value: Any, name: str) -> list[list[frozenset[str]]]:
                 )
             names = set()
             for item in items:
+                if item is None:
+                    raise AnswerError(
+                        f"{name}[{r}][{c}] holds null (the template's placeholder): not answered"
+                    )
                 key = item.strip().lower() if isinstance(item, str) else None
                 if key not in ACTION_SYNONYMS:
                     raise AnswerError(
@@ -227,7 +241,7 @@ def action_sets(value: Any, name: str) -> list[list[frozenset[str]]]:
 
 
 def rms_table(value: Any, name: str, param: str) -> dict[str, dict[str, float]]:
-    """``{param: {alpha: rms}}`` with keys normalised as the answer key writes them (``f"{x:g}"``)."""
+    """``{param: {alpha: rms}}``, keys normalised as the answer key writes them (``f"{x:g}"``)."""
     if value is None:
         raise AnswerError(f"{name} is null (the template's placeholder): not answered")
     if not isinstance(value, dict) or not value:
@@ -254,7 +268,9 @@ def _number_key(text: str, where: str, what: str) -> str:
     try:
         x = float(text)
     except ValueError:
-        raise AnswerError(f"{where} is not a number; expected {what} as a string such as '0.1'")
+        raise AnswerError(
+            f"{where} is not a number; expected {what} as a string such as '0.1'"
+        ) from None
     if not math.isfinite(x):
         raise AnswerError(f"{where} is not finite; expected {what} as a string such as '0.1'")
     return f"{x:g}"
@@ -267,7 +283,7 @@ def reading(value: Any, name: str) -> str | None:
     key = value.strip().lower() if isinstance(value, str) else None
     if key not in READING_SYNONYMS:
         raise AnswerError(
-            f"{name} is {_kind(value)}; expected \"in\" (an action taken in A or B jumps) or "
-            "\"enter\" (a move into A or B jumps)"
+            f'{name} is {_kind(value)}; expected "in" (an action taken in A or B jumps) or '
+            '"enter" (a move into A or B jumps)'
         )
     return READING_SYNONYMS[key]

@@ -21,8 +21,15 @@ def test_part(part, grading_context, record):  # noqa: D103
     except Exception as exc:
         # A bug of the grader's, not the student's: record the part as ungraded, then fail loudly.
         points = grading_context.weights.points[key]
-        record(PartResult(key, key, 0.0, points, f"Not graded: the grader failed ({exc!r}); "
-                          "please tell the course staff."))  # fmt: skip
+        record(
+            PartResult(
+                key,
+                key,
+                0.0,
+                points,
+                f"Not graded: the grader failed ({exc!r}); please tell the course staff.",
+            )
+        )
         raise
     record(result)
     assert result.score >= result.max_score, (
