@@ -41,7 +41,7 @@ REPORT_SRC := $(sort $(wildcard report/*.tex report/sections/*.tex))
 # The commit, recorded in a file that changes only when the commit (or cleanliness) does.
 $(shell mkdir -p build && { git rev-parse HEAD 2>/dev/null; git status --porcelain --untracked-files=no 2>/dev/null | sed 's/^/dirty: /'; } > build/.commit.tmp && { cmp -s build/.commit.tmp build/.commit || mv build/.commit.tmp build/.commit; } ; rm -f build/.commit.tmp)
 
-.PHONY: help report test lab clean lock check-reproducible tex-check bench lint venv
+.PHONY: help report test lab clean lock check-reproducible tex-check bench lint venv grade submission-template
 
 help: ## List the targets
 	@echo "Targets (see README.md):"
@@ -113,6 +113,20 @@ test: $(VENV_OK) ## Run every test; ends with one line per homework question
 lint: $(VENV_OK) ## ruff check and format check
 	$(VPY) -m ruff check src tests
 	$(VPY) -m ruff format --check src tests
+
+# --- grading a student's submission (docs/submission.md) ---------------------------------------
+grade: $(VENV_OK) ## Grade one folder (SUBMISSION=<folder>) or every folder in SUBMISSIONS=<dir>
+	+@if [ -n "$(SUBMISSIONS)" ]; then \
+	  $(VPY) -m bellman.grading grade-all "$(SUBMISSIONS)" --out-dir build/grade; \
+	elif [ -n "$(SUBMISSION)" ]; then \
+	  $(VPY) -m bellman.grading grade "$(SUBMISSION)" --out build/grade/results.json; \
+	else \
+	  echo "usage: make grade SUBMISSION=<folder>  or  make grade SUBMISSIONS=<directory of folders>"; \
+	  exit 2; \
+	fi
+
+submission-template: $(VENV_OK) ## Write the submission template to build/grade/submission-template/
+	$(VPY) -m bellman.grading template build/grade/submission-template
 
 lab: $(VENV_OK) ## Open Jupyter Lab on notebooks/ with the project's kernel
 	$(VENV)/bin/jupyter lab --notebook-dir=notebooks $(if $(filter 0,$(shell id -u)),--allow-root,)
