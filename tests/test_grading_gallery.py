@@ -21,22 +21,31 @@ from numpy.testing import assert_allclose
 from bellman.grading import ours, parts
 from bellman.grading.config import PARTS, load_weights
 from bellman.grading.submission import load
-from grading_gallery.gallery import answers_in, entries, write
+from grading_gallery.gallery import NAMES, answers_in, entries, write
 
 WEIGHTS = load_weights()
-GALLERY = entries(rms=True)
 
 
 @pytest.fixture(scope="module")
-def gallery_dir(tmp_path_factory):
+def gallery():
+    return {e.name: e for e in entries(rms=True)}
+
+
+@pytest.fixture(scope="module")
+def gallery_dir(tmp_path_factory, gallery):
     root = tmp_path_factory.mktemp("gallery")
-    for entry in GALLERY:
+    for entry in gallery.values():
         write(entry, root / entry.name)
     return root
 
 
-@pytest.mark.parametrize("entry", GALLERY, ids=[e.name for e in GALLERY])
-def test_gallery_submission_gets_its_expected_score(entry, gallery_dir):
+def test_the_gallery_holds_every_named_submission(gallery):
+    assert tuple(gallery) == NAMES
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_gallery_submission_gets_its_expected_score(name, gallery, gallery_dir):
+    entry = gallery[name]
     weights = WEIGHTS
     if entry.time_limit is not None:
         weights = dataclasses.replace(weights, time_limit_seconds=entry.time_limit)
@@ -54,16 +63,16 @@ def test_gallery_submission_gets_its_expected_score(entry, gallery_dir):
         assert phrase in results[part].output, (part, results[part].output)
 
 
-def test_policy_writing_outside_its_folder_leaves_nothing_behind(gallery_dir, tmp_path):
-    folder = write(next(e for e in GALLERY if e.name == "policy_writes_outside"), tmp_path / "s")
+def test_policy_writing_outside_its_folder_leaves_nothing_behind(gallery, tmp_path):
+    folder = write(gallery["policy_writes_outside"], tmp_path / "s")
     result = parts.grade(load(folder), WEIGHTS, only=("q7_cartpole",))[0]
     assert result.score == 0
     assert not (tmp_path / "escaped.txt").exists()
     assert sorted(p.name for p in folder.iterdir()) == ["policy.py"]
 
 
-def test_policy_writing_inside_writes_to_a_copy_only(tmp_path):
-    folder = write(next(e for e in GALLERY if e.name == "policy_writes_inside"), tmp_path / "s")
+def test_policy_writing_inside_writes_to_a_copy_only(gallery, tmp_path):
+    folder = write(gallery["policy_writes_inside"], tmp_path / "s")
     assert parts.grade(load(folder), WEIGHTS, only=("q7_cartpole",))[0].score == 20
     assert sorted(p.name for p in folder.iterdir()) == ["policy.py"]
 

@@ -125,6 +125,39 @@ def _round(x: Any) -> Any:
     return round(x, 2) if isinstance(x, float) else x
 
 
+#: The gallery's submissions, in order (a test checks :func:`entries` gives exactly these), so
+#: that the tests can be collected without computing the answers.
+NAMES = (
+    "correct",
+    "rounded_two_decimals",
+    "enter_reading",
+    "transposed",
+    "row_0_at_bottom",
+    "action_order",
+    "gamma_095",
+    "readings_differ_q3_q6",
+    "readings_mixed_in_one_grid",
+    "value_iteration_stopped_early",
+    "chain_columns_swapped",
+    "policy_star_one_action_per_cell",
+    "malformed_json",
+    "wrong_shapes",
+    "nan",
+    "missing_parts",
+    "strings_and_nulls",
+    "no_answers_file",
+    "policy_always_left",
+    "policy_sleeps",
+    "policy_raises",
+    "policy_returns_two",
+    "policy_memory_hog",
+    "policy_exits",
+    "policy_writes_outside",
+    "policy_writes_inside",
+    "rms_from_other_seeds",
+    "rms_off_by_half_for_large_lambda",
+)
+
 ALL_GRID = {p: 1 for p in ("q3_v_uniform", "q3_v_up", "q6_v_star", "q6_q_star", "q6_policy_star")}
 ALL_ANSWERS = {**ALL_GRID, "q7_chain_q_star": 1}
 
@@ -321,6 +354,20 @@ def entries(rms: bool = True) -> list[Entry]:
             "returns_two.py",
             {},
             {"q7_cartpole": "act returned 2 in episode 1, frame 1"},
+        ),
+        Entry(
+            "policy_memory_hog",
+            None,
+            "memory_hog.py",
+            {},
+            {"q7_cartpole": "ran out of memory (limit"},
+        ),
+        Entry(
+            "policy_exits",
+            None,
+            "exits.py",
+            {},
+            {"q7_cartpole": "crashed: the process exited with status 3"},
         ),
         Entry(
             "policy_writes_outside",

@@ -28,21 +28,11 @@ def grade(folder: Path, out: Path, weights: Path | None = None) -> int:
     """Run the grading suite on ``folder``; write Gradescope's results.json to ``out``."""
     import pytest
 
-    args = [
-        str(SUITE),
-        "-p",
-        "bellman.grading.plugin",
-        "-p",
-        "no:cacheprovider",
-        "-o",
-        "addopts=",
-        "-q",
-        "--tb=no",
-        "--no-header",
-        "--assert=plain",
-        f"--submission={folder}",
-        f"--grade-out={out}",
-    ]
+    # The suite as its own session: the project's pytest options off, quiet, no tracebacks (the
+    # feedback is in the table), no cache written.
+    options = "-p no:cacheprovider -o addopts= -q --tb=no -rN --no-header --assert=plain"
+    args = [str(SUITE), "-p", "bellman.grading.plugin", *options.split()]
+    args += [f"--submission={folder}", f"--grade-out={out}"]
     if weights is not None:
         args.append(f"--weights={weights}")
     code = pytest.main(args)

@@ -38,9 +38,9 @@ from bellman.grading.submission import (
     rms_table,
 )
 
-GRID = "5x5: rows north to south (row 0 at the top), columns west to east"
-Q_AXES = "25x4: row s = 5*row + col, columns north, south, east, west"
-CHAIN_AXES = "5x2: rows A..E (left to right), columns left, right"
+GRID = "rows north to south (row 0 at the top), columns west to east"
+Q_AXES = "row s = 5*row + col, columns north, south, east, west"
+CHAIN_AXES = "rows A..E (left to right), columns left, right"
 GRID_HINTS = {(25,): "expected 5 rows of 5 (a 5x5 grid, row 0 at the top); reshape it to 5x5"}
 Q_HINTS = {
     (5, 5, 4): "expected 25x4 (row s = 5*row + col); reshape the 5x5x4 array to 25x4",

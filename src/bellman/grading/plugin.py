@@ -58,11 +58,12 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config) -> None:  # no
     order = {p: i for i, (p, _) in enumerate(parts.PARTS)}
     results = sorted(_RESULTS, key=lambda r: order[r.part])
     folder = config.getoption("--submission")
+    out = config.getoption("--grade-out")
+    if out:  # first, so that a closed terminal cannot lose the grade
+        gradescope.write_results(Path(out), results, _NOTES)
     terminalreporter.section("grade")
     terminalreporter.write_line(gradescope.table(results, f"submission: {folder}"))
     for note in _NOTES:
         terminalreporter.write_line(f"note: {note}")
-    out = config.getoption("--grade-out")
     if out:
-        gradescope.write_results(Path(out), results, _NOTES)
         terminalreporter.write_line(f"wrote {out}")
