@@ -140,7 +140,7 @@ def decide_reading(sub: Submission, weights: Weights) -> tuple[str, str]:
 # --- generic value answers ---------------------------------------------------------------------
 
 
-def _missing(ctx: Context, part: str, name: str, title: str, field: str) -> PartResult | None:
+def _missing(ctx: Context, part: str, title: str, field: str) -> PartResult | None:
     pts = ctx.weights.points[part]
     if ctx.sub.error:
         return PartResult(part, title, 0.0, pts, f"Not graded: {ctx.sub.error}.")
@@ -184,7 +184,7 @@ def grade_values(
 ) -> PartResult:
     """Grade one numeric answer against ``reference(reading, gamma)``."""
     pts = ctx.weights.points[part]
-    if (res := _missing(ctx, part, field, title, field)) is not None:
+    if (res := _missing(ctx, part, title, field)) is not None:
         return res
     try:
         answer = parse(ctx.sub.answers[field], field)
@@ -282,7 +282,7 @@ def grade_policy_star(ctx: Context) -> PartResult:
     part, field = "q6_policy_star", "gridworld.policy_star"
     title = "Q6 optimal actions (gridworld.policy_star)"
     pts = ctx.weights.points[part]
-    if (res := _missing(ctx, part, field, title, field)) is not None:
+    if (res := _missing(ctx, part, title, field)) is not None:
         return res
     try:
         sets = action_sets(ctx.sub.answers[field], field)
@@ -387,7 +387,7 @@ def grade_rms(ctx: Context, part: str, title: str, field: str, param: str) -> Pa
     the textbook's figures show), at the textbook's step sizes and at any other of ours given.
     """
     pts = ctx.weights.points[part]
-    if (res := _missing(ctx, part, field, title, field)) is not None:
+    if (res := _missing(ctx, part, title, field)) is not None:
         return res
     try:
         table = rms_table(ctx.sub.answers[field], field, param)
