@@ -152,6 +152,7 @@ NAMES = (
     "policy_returns_two",
     "policy_memory_hog",
     "policy_exits",
+    "policy_prints_forever",
     "policy_writes_outside",
     "policy_writes_inside",
     "rms_from_other_seeds",
@@ -335,17 +336,17 @@ def entries(rms: bool = True) -> list[Entry]:
         ),
         Entry(
             "policy_sleeps",
-            None,
+            base,
             "sleeps.py",
-            {},
+            ALL_ANSWERS,
             {"q7_cartpole": "did not finish the episodes within 3 s"},
             time_limit=3,
         ),
         Entry(
             "policy_raises",
-            None,
+            base,
             "raises.py",
-            {},
+            ALL_ANSWERS,
             {"q7_cartpole": "ZeroDivisionError: float division by zero (policy.py line 7"},
         ),
         Entry(
@@ -368,6 +369,13 @@ def entries(rms: bool = True) -> list[Entry]:
             "exits.py",
             {},
             {"q7_cartpole": "crashed: the process exited with status 3"},
+        ),
+        Entry(
+            "policy_prints_forever",
+            None,
+            "prints_forever.py",
+            {},
+            {"q7_cartpole": "wrote more than the 64 MB"},
         ),
         Entry(
             "policy_writes_outside",

@@ -1,12 +1,13 @@
 """The child process that runs a student's ``policy.py`` on CartPole-v1 (see :mod:`.sandbox`).
 
-Run as ``python -I -B -m bellman.grading.policy_runner '<json>'`` with the working directory
-a temporary copy of the submission folder. In order, it: keeps its real stdout for the result
-and sends everything else printed to stderr; limits its own memory and CPU time
-(``resource.setrlimit``); imports gymnasium; installs an audit hook (``sys.addaudithook``)
-that refuses, and records, any write, rename or deletion outside the copy, and any new
-process or network connection; imports ``policy.py``; runs ``act`` greedily on each seed; and
-writes one JSON object on the saved stdout.
+Run as ``python -I -B -m bellman.grading.policy_runner`` with its settings (JSON) on stdin and
+the working directory a temporary copy of the submission folder. In order, it: reads the
+settings and closes stdin; keeps its real stdout for the result and sends everything else
+printed to stderr; limits its own memory, CPU time and file sizes (``resource.setrlimit``);
+imports gymnasium; installs an audit hook (``sys.addaudithook``) that refuses, and records,
+any write, rename or deletion outside the copy, and any new process or network connection;
+imports ``policy.py``; runs ``act`` greedily on each seed; and writes one JSON object on the
+saved stdout.
 
 The audit hook stops a policy from writing outside its folder by accident or by a plain
 ``open``; it is not a security boundary against code written to escape it (``ctypes`` can
@@ -15,6 +16,7 @@ bypass any in-process hook). Run untrusted submissions inside a container, as Gr
 
 from __future__ import annotations
 
+import errno
 import json
 import os
 import sys
@@ -59,6 +61,8 @@ _DENIED_EVENTS = (
     "socket.sendto",
     "os.startfile",
 )
+#: Largest file (and printed output) the policy may write: 64 MB.
+FILE_LIMIT = 64 * 1024 * 1024
 _WRITE_FLAGS = os.O_WRONLY | os.O_RDWR | os.O_APPEND | os.O_CREAT | os.O_TRUNC
 
 
@@ -69,7 +73,10 @@ def _limit(memory_mb: int, cpu_seconds: int) -> list[str]:
     except ImportError:  # Windows: no limits
         return ["resource module unavailable"]
     missing = []
-    limits = [("RLIMIT_CPU", cpu_seconds, cpu_seconds + 5)]
+    limits = [
+        ("RLIMIT_CPU", cpu_seconds, cpu_seconds + 5),
+        ("RLIMIT_FSIZE", FILE_LIMIT, FILE_LIMIT),
+    ]
     # RLIMIT_AS bounds the address space on Linux; macOS does not enforce it, RLIMIT_DATA
     # bounds the heap there.
     mem = memory_mb * 1024 * 1024
@@ -90,9 +97,12 @@ def _limit(memory_mb: int, cpu_seconds: int) -> list[str]:
     return missing
 
 
-def main(argv: list[str]) -> int:
-    """Run the policy as ``argv[0]`` (JSON) says; the result goes to the saved stdout."""
-    args = json.loads(argv[0])
+def main() -> int:
+    """Run the policy as the JSON on stdin says; the result goes to the saved stdout."""
+    args = json.loads(sys.stdin.buffer.read())
+    devnull = os.open(os.devnull, os.O_RDONLY)
+    os.dup2(devnull, 0)  # the policy cannot read the settings (the unseen seeds)
+    os.close(devnull)
     result_fd = os.dup(1)
     os.dup2(2, 1)  # the student's prints go to stderr, never into the result
     sys.stdout = sys.stderr
@@ -152,6 +162,14 @@ def main(argv: list[str]) -> int:
     def student_error(stage: str, exc: BaseException) -> int:
         if violations:
             return refused(stage)
+        if isinstance(exc, OSError) and exc.errno == errno.EFBIG:
+            return finish(
+                {
+                    "status": "error",
+                    "reason": f"{stage}: it wrote more than the {FILE_LIMIT // 2**20} MB a "
+                    "file (or its printed output) may hold",
+                }
+            )
         if isinstance(exc, MemoryError):
             return finish(
                 {
@@ -227,4 +245,4 @@ def main(argv: list[str]) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    sys.exit(main())

@@ -49,27 +49,34 @@ def run_policy(folder: Path, seeds: list[int], time_limit: float, memory_mb: int
         env.update(
             OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1", PYTHONHASHSEED="0"
         )
-        proc = subprocess.Popen(
-            [sys.executable, "-I", "-B", "-m", "bellman.grading.policy_runner", args],
-            cwd=copy,
-            env=env,
-            stdin=subprocess.DEVNULL,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            start_new_session=True,
-        )
-        try:
-            out, err = proc.communicate(timeout=time_limit)
-        except subprocess.TimeoutExpired:
-            _kill_group(proc)
-            proc.communicate()
-            return PolicyRun(
-                "timeout",
-                reason=f"policy.py did not finish the episodes within {time_limit:g} s (it "
-                "hangs, sleeps or is far too slow)",
+        # What the policy prints goes to a file outside the copy, which the child's RLIMIT_FSIZE
+        # bounds; the settings (with the seeds) arrive on stdin, not on the command line.
+        err_path = Path(tmp) / "stderr.txt"
+        with err_path.open("wb") as err_file:
+            proc = subprocess.Popen(
+                [sys.executable, "-I", "-B", "-m", "bellman.grading.policy_runner"],
+                cwd=copy,
+                env=env,
+                stdin=subprocess.PIPE,
+                stdout=subprocess.PIPE,
+                stderr=err_file,
+                start_new_session=True,
             )
-        finally:
-            _kill_group(proc)
+            try:
+                out, _ = proc.communicate(args.encode(), timeout=time_limit)
+            except subprocess.TimeoutExpired:
+                _kill_group(proc)
+                proc.communicate()
+                return PolicyRun(
+                    "timeout",
+                    reason=f"policy.py did not finish the episodes within {time_limit:g} s (it "
+                    "hangs, sleeps or is far too slow)",
+                )
+            finally:
+                _kill_group(proc)
+        with err_path.open("rb") as handle:
+            handle.seek(max(0, err_path.stat().st_size - 4096))
+            err = handle.read()
     try:
         result = json.loads(out.decode() or "null")
     except (json.JSONDecodeError, UnicodeDecodeError):
@@ -81,6 +88,8 @@ def run_policy(folder: Path, seeds: list[int], time_limit: float, memory_mb: int
     code = proc.returncode
     if code < 0 and -code == getattr(signal, "SIGXCPU", -1):
         why = f"it used more than {time_limit:g} s of CPU time"
+    elif code < 0 and -code == getattr(signal, "SIGXFSZ", -1):
+        why = "it wrote more than the 64 MB a file (or its printed output) may hold"
     elif code < 0:
         why = f"it was killed by signal {signal.Signals(-code).name} (memory limit {memory_mb} MB?)"
     else:
