@@ -125,7 +125,7 @@ def test_flat_dotted_keys_read_as_the_nested_ones(tmp_path):
         (tmp_path / name / "answers.json").write_text(json.dumps(data))
     a, b = load(tmp_path / "nested"), load(tmp_path / "flat")
     assert a.answers == b.answers
-    assert b.notes == ["key 'colour' is not one of the answer key's and was ignored"]
+    assert b.notes == ["key 'colour' is not graded and was ignored"]
 
 
 def test_a_declared_reading_is_used_and_a_bad_one_is_noted(tmp_path):

@@ -108,7 +108,7 @@ def load(folder: Path | str) -> Submission:
                 if not inner.startswith("_"):
                     sub.answers[f"{key}.{inner}"] = v
         else:
-            sub.notes.append(f"key {key!r} is not one of the answer key's and was ignored")
+            sub.notes.append(f"key {key!r} is not graded and was ignored")
     return sub
 
 
