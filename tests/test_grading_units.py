@@ -128,6 +128,15 @@ def test_flat_dotted_keys_read_as_the_nested_ones(tmp_path):
     assert b.notes == ["key 'colour' is not graded and was ignored"]
 
 
+def test_misplaced_keys_are_noted_with_where_they_belong(tmp_path):
+    (tmp_path / "answers.json").write_text(json.dumps({"v_star": [], "chain": [1, 2]}))
+    assert load(tmp_path).notes == [
+        "key 'v_star' is not graded and was ignored (did you mean gridworld.v_star?)",
+        "chain must be an object {...} holding its answers, got a list of 2; its answers were "
+        "not read",
+    ]
+
+
 def test_a_declared_reading_is_used_and_a_bad_one_is_noted(tmp_path):
     enter = np.asarray(key.grid_values("enter", "uniform")).tolist()
     inconsistent = WEIGHTS.credit["inconsistent_reading"]

@@ -45,6 +45,20 @@ READING_SYNONYMS = {
 }
 
 
+#: The fields the grader reads.
+GRADED = (
+    "gridworld.interpretation",
+    "gridworld.v_uniform",
+    "gridworld.v_up",
+    "gridworld.v_star",
+    "gridworld.q_star",
+    "gridworld.policy_star",
+    "chain.q_star",
+    "random_walk.n_step_rms",
+    "random_walk.lambda_return_rms",
+)
+
+
 class AnswerError(ValueError):
     """An answer that cannot be graded as given; the message names the field."""
 
@@ -107,8 +121,15 @@ def load(folder: Path | str) -> Submission:
             for inner, v in value.items():
                 if not inner.startswith("_"):
                     sub.answers[f"{key}.{inner}"] = v
+        elif key in SECTIONS:
+            sub.notes.append(
+                f"{key} must be an object {{...}} holding its answers, got {_kind(value)}; "
+                "its answers were not read"
+            )
         else:
-            sub.notes.append(f"key {key!r} is not graded and was ignored")
+            home = [f"{sec}.{key}" for sec in SECTIONS if f"{sec}.{key}" in GRADED]
+            hint = f" (did you mean {home[0]}?)" if home else ""
+            sub.notes.append(f"key {key!r} is not graded and was ignored{hint}")
     return sub
 
 
