@@ -117,3 +117,23 @@ def test_make_grade_runs_the_suite_and_writes_gradescope_results(tmp_path):
     first = out.read_bytes()
     assert subprocess.run(cmd, capture_output=True, timeout=600).returncode == 0
     assert out.read_bytes() == first  # deterministic
+
+
+def test_grading_a_directory_of_submissions_writes_each_result_and_scores_csv(gallery, tmp_path):
+    """`python -m bellman.grading grade-all` (what `make grade SUBMISSIONS=<dir>` runs)."""
+    root = tmp_path / "submissions"
+    for name in ("missing_parts", "malformed_json"):
+        entry = dataclasses.replace(gallery[name], policy=None)  # no CartPole run: fast
+        write(entry, root / name)
+    out = tmp_path / "grade"
+    cmd = [sys.executable, "-m", "bellman.grading", "grade-all", str(root), "--out-dir", str(out)]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    chain = WEIGHTS.points["q7_chain_q_star"]
+    assert (out / "scores.csv").read_text() == (
+        "submission,score,max_score\n"
+        f"malformed_json,0.0,{WEIGHTS.total}\n"
+        f"missing_parts,{chain},{WEIGHTS.total}\n"
+    )
+    data = json.loads((out / "malformed_json" / "results.json").read_text())
+    assert "answers.json is not valid JSON" in data["output"]
