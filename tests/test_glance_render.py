@@ -46,8 +46,7 @@ def test_glance_render_hand_computed_macros(results):
     assert m["GlanceChainOptimalAction"] == "right"
     assert m["GlanceCartSeeds"] == "2"
     assert m["GlanceCartEvalEpisodes"] == "3"
-    assert m["GlanceCartEvalRange"] == "for between $200$ and $500$ frames"
-    assert m["GlanceCartEvalMedian"] == "500"  # median of 200, 480, 500 x 4
+    assert m["GlanceCartEvalRange"] == "for between $200$ and $500$ frames (median $500$)"
 
 
 def test_glance_render_words_follow_the_data(results):

@@ -128,7 +128,8 @@ def _glance(results: dict[str, Any], c: Claims) -> list[str]:
             "GlanceCartEvalRange",
             lo == hi,
             f"for ${fmt_int(lo)}$ frames in every episode",
-            f"for between ${fmt_int(lo)}$ and ${fmt_int(hi)}$ frames",
+            f"for between ${fmt_int(lo)}$ and ${fmt_int(hi)}$ frames "
+            f"(median ${fmt(float(np.median(flat)), 0)}$)",
             min=lo,
             max=hi,
         )
@@ -136,7 +137,6 @@ def _glance(results: dict[str, Any], c: Claims) -> list[str]:
     m += [
         macro("GlanceCartSeeds", fmt_int(len(cp["seeds"]))),
         macro("GlanceCartEvalEpisodes", fmt_int(int(flat.size // max(len(frames), 1)))),
-        macro("GlanceCartEvalMedian", fmt(float(np.median(flat)), 0)),
     ]
     return m
 
