@@ -110,6 +110,31 @@ def _flip(results: dict, edit) -> dict:
                 for row in g["long_run"]["uniform"]["mean_value_by_gamma"].values()
             ],
         ),
+        ("uniform_worst_is_corner", lambda g: g["v_uniform"][2].__setitem__(2, -50.0)),
+        ("uniform_edges_below_inward", lambda g: g["v_uniform"][2].__setitem__(0, 5.0)),
+        ("up_losers_top_row", lambda g: g["v_up"][3].__setitem__(2, -5.0)),
+        (
+            "recursion_up_rounding",
+            lambda g: g["recursion_check"]["up"].__setitem__("difference", 1e-6),
+        ),
+        (
+            "hand_b_cycle_value",
+            lambda g: g["policy_comparison"]["toward_a"]["values"][0].__setitem__(3, 18.0),
+        ),
+        (
+            "north_columns",
+            lambda g: g["policy_comparison"]["north"]["first_jump"][2].__setitem__(3, "none"),
+        ),
+        (
+            "hand_not_optimal",
+            lambda g: g.__setitem__("v_star", g["policy_comparison"]["toward_a"]["values"]),
+        ),
+        (
+            "scaled_mean_tends_to_rho",
+            lambda g: g["long_run"]["uniform"]["mean_value_by_gamma"]["0.9999"].__setitem__(
+                "scaled_mean", -0.02
+            ),
+        ),
         (
             "enter_max_next_to_a",
             lambda g: g["v_uniform_enter"][4].__setitem__(4, 99.0),

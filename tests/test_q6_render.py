@@ -71,6 +71,30 @@ def _b_wins_at_a_prime(g):
         ("no_bump_main", _bump),
         ("tie_at_bottom_left", _no_tie),
         ("b_prime_changes_mind", _b_wins_at_a_prime),
+        ("vi_pi_agree", lambda g: g.__setitem__("vi_pi_max_diff", 1e-3)),
+        (
+            "a_posteriori_above_error_Half",
+            lambda g: g["vi_residuals_by_gamma"].__setitem__(
+                "0.5", [0.0] * len(g["vi_residuals_by_gamma"]["0.5"])
+            ),
+        ),
+        (
+            "final_error_below_tol_NinetyNine",
+            lambda g: g["vi_final_error_by_gamma"].__setitem__("0.99", 1e-3),
+        ),
+        ("sweeps_grow_with_gamma", lambda g: g["vi_iterations_by_gamma"].__setitem__("0.99", 1)),
+        (
+            "bootstrap_gives_v_enter",
+            lambda g: g["trajectories_enter"][1].__setitem__("bootstrapped_return", 0.0),
+        ),
+        (
+            "only_corner_heads_for_b",
+            lambda g: g["closed_forms"]["in"]["value_via"]["B"][4].__setitem__(4, 99.0),
+        ),
+        (
+            "closed_forms_agree_enter",
+            lambda g: g["closed_forms"]["enter"].__setitem__("max_abs_diff", 1e-3),
+        ),
     ],
 )
 def test_q6_render_refuses_a_false_claim(results, claim, edit):

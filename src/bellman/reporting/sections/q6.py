@@ -286,6 +286,12 @@ def _claims(g: dict[str, Any], c: Claims) -> list[str]:
             tol=tol,
         )
         iters.append(int(g["vi_iterations_by_gamma"][key]))
+    c.require(
+        "sweeps_grow_with_gamma",
+        "the sweeps needed grow with gamma",
+        all(a < b for a, b in zip(iters, iters[1:], strict=False)),
+        sweeps=iters,
+    )
     gammas = sorted(float(k) for k in g["vi_errors_by_gamma"])
     scaled = [t * np.log(1 / gm) for t, gm in zip(iters, gammas, strict=True)]
     c.require(
@@ -303,12 +309,6 @@ def _claims(g: dict[str, Any], c: Claims) -> list[str]:
         ),
         error_zero=g["vi_errors"][0],
         v_star_max=float(np.max(g["v_star"])),
-    )
-    c.require(
-        "sweeps_grow_with_gamma",
-        "the sweeps needed grow with gamma",
-        all(a < b for a, b in zip(iters, iters[1:], strict=False)),
-        sweeps=iters,
     )
     # Trajectories.
     v_star = np.asarray(g["v_star"], dtype=float)
