@@ -9,7 +9,6 @@ from __future__ import annotations
 import json
 import os
 import stat
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -189,9 +188,10 @@ def test_report_atomic_write_renames_a_hidden_temporary_beside_the_target(tmp_pa
     assert target.read_text(encoding="utf-8") == "é\n"
 
 
-def test_report_dumps_json_refuses_a_numpy_nan_that_to_jsonable_lets_through():
+def test_report_dumps_json_refuses_a_numpy_nan_that_to_jsonable_lets_through(tmp_path):
     """``np.float64`` is a float subclass: a NaN scalar reaches ``json.dumps``, which refuses it."""
     with pytest.raises(ValueError):
         dumps_json({"x": np.float64("nan")})
     with pytest.raises(ValueError):
-        atomic_write_json(Path("unused.json"), {"x": np.float64("inf")})
+        atomic_write_json(tmp_path / "x.json", {"x": np.float64("inf")})
+    assert not (tmp_path / "x.json").exists()
