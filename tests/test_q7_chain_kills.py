@@ -103,14 +103,14 @@ def test_q7_reset_is_uniform_over_the_real_states():
 
 def test_q7_chain_refuses_bad_arguments():
     for bad in (0, -1, 2.0, True):
-        with pytest.raises(ValueError, match="n_states"):
+        with pytest.raises(ValueError, match="^n_states must be"):
             ChainEnv(bad)
-        with pytest.raises(ValueError, match="n_states"):
+        with pytest.raises(ValueError, match="^n_states must be"):
             chain_mdp(bad)
-    with pytest.raises(ValueError, match="right_reward"):
+    with pytest.raises(ValueError, match="^right_reward must be"):
         chain_mdp(5, 1.0, float("inf"))
-    with pytest.raises(ValueError, match="left_reward"):
+    with pytest.raises(ValueError, match="^left_reward must be"):
         ChainEnv(5, float("nan"))
     for bad in (0, True, 2.5):
-        with pytest.raises(ValueError, match="max_steps"):
+        with pytest.raises(ValueError, match="^max_steps must be"):
             ChainEnv(max_steps=bad)
