@@ -13,8 +13,9 @@ test: the cheap way to see what new tests kill. ``--summary`` only prints the
 summary of the verdicts on record.
 
 The summary (printed, and written to ``build/mutation/summary.md`` and ``summary.json``) gives
-per module and per layer the mutants killed (including timeouts), survived, and not covered by
-any test, and the kill rate ``killed / (killed + survived + not covered - equivalent)``.
+per module and per layer the mutants killed, timed out (over the CPU-time limit; counted as
+killed, as mutmut does), survived, and not covered by any test, and the kill rate
+``(killed + timeout) / (killed + timeout + survived + not covered)``, equivalent mutants left out.
 Surviving mutants listed in ``mutation/equivalent.md`` count as equivalent; a listed mutant whose
 diff no longer matches the one recorded there is reported as stale (the source moved) and is
 counted as a survivor until the list is brought up to date.
@@ -48,7 +49,8 @@ LAYERS: dict[str, tuple[str, ...]] = {
 }
 GOAL = 0.90
 
-KILLED = {1, 3, 36, 24, -24, 152, 255}  # a failing test, pytest's internal error, a timeout
+KILLED = {1, 3}  # a failing test, pytest's internal error
+TIMEOUT = {36, 24, -24, 152, 255}  # over the CPU-time limit: counted as killed, as mutmut does
 SURVIVED = {0}
 NOT_COVERED = {33, 5}
 
@@ -141,6 +143,8 @@ def summarise(verdicts: dict[str, int | None]) -> dict:
             row["not run"] += 1
         elif code in KILLED:
             row["killed"] += 1
+        elif code in TIMEOUT:
+            row["timeout"] += 1
         elif code in SURVIVED or code in NOT_COVERED:
             kind = "survived" if code in SURVIVED else "not covered"
             if name in equivalent:
@@ -158,8 +162,9 @@ def summarise(verdicts: dict[str, int | None]) -> dict:
             per_layer[layer_of(mod)][k] += v
 
     def rate(row: dict[str, int]) -> float | None:
-        tested = row["killed"] + row["survived"] + row["not covered"] + row["other"]
-        return row["killed"] / tested if tested else None
+        killed = row["killed"] + row["timeout"]
+        tested = killed + row["survived"] + row["not covered"] + row["other"]
+        return killed / tested if tested else None
 
     return {
         "modules": {m: dict(r, rate=rate(r)) for m, r in sorted(per_module.items())},
@@ -171,7 +176,7 @@ def summarise(verdicts: dict[str, int | None]) -> dict:
 
 
 def render(summary: dict) -> str:
-    cols = ["killed", "survived", "not covered", "equivalent", "other", "not run"]
+    cols = ["killed", "timeout", "survived", "not covered", "equivalent", "other", "not run"]
     lines = [
         "| module | " + " | ".join(cols) + " | killed % |",
         "|---|" + "---:|" * (len(cols) + 1),
@@ -186,17 +191,20 @@ def render(summary: dict) -> str:
     lines += ["", "| layer | " + " | ".join(cols) + " | killed % |", lines[1]]
     for ly, row in summary["layers"].items():
         lines.append(fmt(ly, row))
-    below = [
-        ly
-        for ly, r in summary["layers"].items()
-        if ly != "other" and r["rate"] is not None and r["rate"] < GOAL
-    ]
+    judged = {ly: r for ly, r in summary["layers"].items() if ly != "other"}
+    below = [ly for ly, r in judged.items() if r["rate"] is not None and r["rate"] < GOAL]
+    above = [ly for ly, r in judged.items() if r["rate"] is not None and r["rate"] >= GOAL]
+    partial = [ly for ly, r in judged.items() if r.get("not run", 0)]
     lines.append("")
     lines.append(
-        f"goal {100 * GOAL:.0f}% killed per layer: "
-        + ("met" if not below else "NOT met in " + ", ".join(below))
-        + " (layers with no verdict yet are not judged)"
+        f"goal {100 * GOAL:.0f}% killed per layer: met in {', '.join(above) or 'none'}; "
+        f"not met in {', '.join(below) or 'none'}"
     )
+    if partial:
+        lines.append(
+            "incomplete (some mutants not run yet, so the rate covers only the rest): "
+            + ", ".join(partial)
+        )
     if summary["stale_equivalent"]:
         lines.append(
             "stale entries of mutation/equivalent.md (diff changed): "
