@@ -79,3 +79,19 @@ def one_state_cartpole_config(n_episodes: int, seeds: tuple[int, ...]) -> CartPo
         eval_episodes=0,
         seeds=seeds,
     )
+
+
+class StubGenerator(np.random.Generator):
+    """A Generator whose ``random(size)`` returns prescribed uniforms (in order, reshaped).
+
+    Records the sizes asked for, so a test can check how many uniforms a function draws.
+    """
+
+    def __init__(self, values) -> None:
+        super().__init__(np.random.PCG64(0))
+        self.values = np.asarray(values, dtype=float)
+        self.sizes: list[tuple[int, ...]] = []
+
+    def random(self, size=None, dtype=np.float64, out=None):  # noqa: D102
+        self.sizes.append(tuple(np.atleast_1d(size)))
+        return self.values.reshape(size)

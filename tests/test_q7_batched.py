@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -12,76 +10,114 @@ from numpy.testing import assert_array_equal
 import bellman.experiments.cartpole as cp
 import bellman.experiments.cartpole_batched as cb
 from bellman.learning.q_learning import epsilon_greedy, q_learning_update
-from bellman.learning.schedules import Constant
-from helpers import one_state_cartpole_config
+from bellman.learning.schedules import Constant, InverseTimeDecay, LinearDecay
+from helpers import StubGenerator, one_state_cartpole_config
 
 
-def test_batched_update_equals_scalar_update_bit_for_bit():
-    # Random transitions of N agents, mirrored updates included: the batched call (in place,
-    # validation off as in the trainer) against the scalar hot path applied agent by agent.
-    rng = np.random.default_rng(11)
-    disc = cp.ours_config().discretizer()
-    mirror = disc.mirror_table()
-    n, n_s = 64, disc.n_states
-    q_batch = rng.normal(scale=50.0, size=(n, n_s, 2))
-    q_scalar = q_batch.copy()
-    for _ in range(300):
-        s, a, s2 = rng.integers(n_s, size=n), rng.integers(2, size=n), rng.integers(n_s, size=n)
-        r = rng.choice([0.0, 1.0], size=n).astype(np.float32)
-        term, alpha = rng.random(n) < 0.1, np.where(rng.random(n) < 0.2, 0.0, rng.random(n))
-        q_learning_update(q_batch, s, a, r, s2, term, alpha, 0.99, out=q_batch, validate=False)
-        q_learning_update(
-            q_batch, mirror[s], 1 - a, r, mirror[s2], term, alpha, 0.99, out=q_batch, validate=False
+def _same(a: list[cp.TrainResult], b: list[cp.TrainResult]) -> None:
+    assert [x.seed for x in a] == [y.seed for y in b]
+    for x, y in zip(a, b, strict=True):
+        assert_array_equal(x.frames, y.frames)
+        assert_array_equal(x.q, y.q)  # identical bits, not merely close
+
+
+def _scalar(cfg: cp.CartPoleConfig) -> list[cp.TrainResult]:
+    return [cp.train(cfg, s) for s in cfg.seeds]
+
+
+@pytest.mark.parametrize(
+    "cfg",
+    [
+        # ours: mirrored updates, gamma < 1, optimistic Q0, epsilon = 0 (ties decide early)
+        cp.ours_config(n_episodes=12, seeds=(0, 1, 2, 3), eval_episodes=0),
+        # peer: gamma = 1, alpha and epsilon log-decayed (exploration and its coin matter)
+        cp.peer_config(n_episodes=40, seeds=(7, 3, 11), eval_episodes=0),
+        # Q0 = 0, epsilon linearly decayed from 1, alpha inverse-time, gamma = 0.9, x binned
+        cp.CartPoleConfig(
+            bins=(3, 1, 6, 6),
+            gamma=0.9,
+            alpha=InverseTimeDecay(0.5, 10.0, power=0.8),
+            epsilon=LinearDecay(1.0, 0.05, 30),
+            n_episodes=35,
+            seeds=(5, 6, 100),
+            eval_episodes=0,
+        ),
+    ],
+    ids=["ours", "peer", "decaying"],
+)
+def test_batched_trainer_is_the_scalar_driver_bit_for_bit(cfg):
+    # Each agent of the batch has the scalar run's own streams (starting states, exploration
+    # uniforms), the same kernels and the same schedules: identical tables and frames.
+    _same(cb.train_batched(cfg), _scalar(cfg))
+
+
+def test_a_seed_alone_equals_the_seed_in_any_batch_and_slot():
+    cfg = cp.ours_config(n_episodes=10, seeds=(4,), eval_episodes=0)
+    alone = cb.train_batched(cfg)[0]
+    for seeds, slots in [((9, 4, 2), None), ((2, 9, 4), 1), ((4, 1, 2, 3, 5), 2), ((8, 4), 3)]:
+        batch = cb.train_batched(
+            cp.ours_config(n_episodes=10, seeds=seeds, eval_episodes=0), slots=slots
         )
-        for i in range(n):
-            q_learning_update(
-                q_scalar[i],
-                int(s[i]),
-                int(a[i]),
-                float(r[i]),
-                int(s2[i]),
-                bool(term[i]),
-                float(alpha[i]),
-                0.99,
-                out=q_scalar[i],
-            )
-            q_learning_update(
-                q_scalar[i],
-                int(mirror[s[i]]),
-                1 - int(a[i]),
-                float(r[i]),
-                int(mirror[s2[i]]),
-                bool(term[i]),
-                float(alpha[i]),
-                0.99,
-                out=q_scalar[i],
-            )
-    assert_array_equal(q_batch, q_scalar)  # identical bits, not merely close
+        (mine,) = [t for t in batch if t.seed == 4]
+        _same([mine], [alone])
 
 
-def test_batched_update_validates_by_default():
-    q = np.zeros((3, 4, 2))
-    ok = dict(
-        state=np.zeros(3, int),
-        action=np.zeros(3, int),
-        reward=1.0,
-        next_state=np.zeros(3, int),
-        terminated=False,
-        alpha=0.5,
-        gamma=0.9,
+def test_slots_refill_from_the_queue_and_shrink_at_the_end():
+    # 7 seeds through 3 slots: each slot takes the next waiting seed when its agent finishes;
+    # at the end the busy slots move to smaller environments. Nothing of that shows in the
+    # results, which are the scalar runs.
+    cfg = cp.peer_config(n_episodes=25, seeds=tuple(range(7)), eval_episodes=0)
+    _same(cb.train_batched(cfg, slots=3), _scalar(cfg))
+    bar_counts = []
+
+    class Bar:
+        def update(self, k):
+            bar_counts.append(k)
+
+    cb.train_batched(cfg, slots=2, progress=Bar())
+    assert sum(bar_counts) == 7 * 25  # one tick per finished episode
+
+
+def test_stop_when_solved_agrees_with_the_definition_in_both_drivers(monkeypatch):
+    # A bar CartPole meets within a few episodes (mean >= 40 frames over 5 episodes): each seed
+    # stops exactly at the episode episodes_to_solve names, in both drivers alike.
+    monkeypatch.setattr(cp, "SOLVED_WINDOW", 5)
+    monkeypatch.setattr(cp, "SOLVED_THRESHOLD", 40.0)
+    cfg = cp.peer_config(
+        n_episodes=60, seeds=tuple(range(8)), stop_when_solved=True, eval_episodes=0
     )
-    for key, bad, match in [
-        ("state", np.array([0, 4, 0]), "state must lie in"),
-        ("action", np.array([0, 2, 0]), "action must lie in"),
-        ("next_state", np.zeros(2, int), "batch shape"),
-        ("alpha", np.array([0.5, np.nan, 0.5]), "alpha must lie"),
-    ]:
-        with pytest.raises(ValueError, match=match):
-            q_learning_update(q, **{**ok, key: bad}, out=q)
+    batched = cb.train_batched(cfg, slots=3)
+    _same(batched, _scalar(cfg))
+    stopped = 0
+    for t in batched:
+        k = cp.episodes_to_solve(t.frames)
+        assert k == t.frames.size or (k is None and t.frames.size == 60)
+        stopped += k is not None
+    assert 0 < stopped < 8  # some seeds stopped early, some used the whole budget
 
 
-def test_two_action_epsilon_greedy_matches_the_general_rule():
-    # The (N, 2) case uses elementwise max/compare; the general rule is argmax over the
+def test_scalar_transcriptions_equal_the_core_kernels_bit_for_bit():
+    # The single-environment driver's plain-Python rules against the learning core, on
+    # random tables with many ties, terminations and step sizes 0 and 1 included.
+    rng = np.random.default_rng(11)
+    for n_actions in (2, 3):
+        q = rng.integers(-2, 3, size=(9, n_actions)).astype(float) * 0.5
+        table = q.tolist()
+        for _ in range(400):
+            s, s2, a = int(rng.integers(9)), int(rng.integers(9)), int(rng.integers(n_actions))
+            r, term = float(rng.choice([0.0, 1.0, -0.5])), bool(rng.random() < 0.2)
+            alpha = float(rng.choice([0.0, 1.0, rng.random()]))
+            q_learning_update(q, s, a, r, s2, term, alpha=alpha, gamma=0.99, out=q)
+            cp._scalar_q_update(table, s, a, r, s2, discount=0.0 if term else 0.99, alpha=alpha)
+            eps = float(rng.choice([0.0, 0.3, 1.0]))
+            u = rng.random(n_actions + 2)
+            core = epsilon_greedy(q[s], eps, StubGenerator(u))
+            assert cp._scalar_epsilon_greedy(table[s], eps, u.tolist()) == core
+        assert_array_equal(np.asarray(table), q)
+
+
+def test_two_action_epsilon_greedy_matches_an_argmax_formulation():
+    # The kernel compares action columns; an independent formulation takes the argmax of the
     # tie-break keys of the maximal actions. Ties are frequent here (values in {0, 1}).
     rng = np.random.default_rng(5)
     q = rng.integers(0, 2, size=(5000, 2)).astype(float)
@@ -116,11 +152,10 @@ def test_autoreset_step_is_neither_learned_nor_counted(monkeypatch):
     # learning from it would set some Q(a) = 0 + 0.5 max Q, which the scalar driver never does.
     _both_drivers(monkeypatch, max_steps=3)
     cfg = one_state_cartpole_config(n_episodes=4, seeds=(0, 1, 2))
-    scalar = cp.train(cfg, 0)
     for tr in cb.train_batched(cfg):
         assert_array_equal(tr.frames, [3, 3, 3, 3])  # 4 frames would count the reset step
-        assert_array_equal(np.sort(tr.q[0]), np.sort(scalar.q[0]))
-    assert_array_equal(scalar.frames, [3, 3, 3, 3])
+    _same(cb.train_batched(cfg), _scalar(cfg))
+    assert_array_equal(cp.train(cfg, 0).frames, [3, 3, 3, 3])
 
 
 def test_finished_agents_stop_learning(monkeypatch):
@@ -163,25 +198,11 @@ def test_initial_states_are_the_scalar_resets():
 
 def test_same_config_twice_is_identical():
     cfg = _short_ours(seeds=(3, 4, 5, 6), n_episodes=8)
-    a, b = cb.train_batched(cfg), cb.train_batched(cfg)
-    for x, y in zip(a, b, strict=True):
-        assert_array_equal(x.q, y.q)
-        assert_array_equal(x.frames, y.frames)
-    assert cb.env_seed(cfg.seeds) != cb.env_seed(cfg.seeds[::-1])  # the tuple, order included
-
-
-def test_learning_statistics_agree_with_the_scalar_driver():
-    # 20 seeds each, ours_config for 12 episodes: the two drivers differ only in their random
-    # streams, so the per-seed mean frames per episode are draws from one distribution. The
-    # difference of the two 20-seed means must lie within 4 standard errors of a difference,
-    # sqrt(s_scalar^2 / 20 + s_batched^2 / 20), estimated from the seed-to-seed spread itself
-    # (two-sided p ~ 6e-5 under equal means; the streams are fixed, so the test is derandomized).
-    cfg = _short_ours(seeds=tuple(range(20)), n_episodes=12)
-    scalar = np.array([cp.train(cfg, s).frames.mean() for s in cfg.seeds])
-    batched = np.array([t.frames.mean() for t in cb.train_batched(cfg)])
-    se = math.sqrt(scalar.var(ddof=1) / 20 + batched.var(ddof=1) / 20)
-    assert se > 0
-    assert abs(scalar.mean() - batched.mean()) <= 4 * se, (scalar.mean(), batched.mean(), se)
+    _same(cb.train_batched(cfg), cb.train_batched(cfg))
+    # the order of the seeds changes only the order of the results
+    _same(
+        cb.train_batched(_short_ours(seeds=(6, 5, 4, 3), n_episodes=8))[::-1], cb.train_batched(cfg)
+    )
 
 
 def test_run_batched_returns_the_scalar_result_types(monkeypatch):
@@ -216,7 +237,7 @@ def test_stop_when_solved_per_agent_and_the_sensitivity_grid(monkeypatch):
     assert out["n_solved"] == [[0], [0]] and out["median_episodes"] == [[None], [None]]
     assert out["episodes_to_solve"][0][0] == [None, None, None]
     assert out["training_steps"] == [[3 * 110 * 5], [3 * 110 * 5]]
-    monkeypatch.setattr(cb, "episodes_to_solve", lambda f: cp.episodes_to_solve(f, threshold=3.0))
+    monkeypatch.setattr(cp, "SOLVED_THRESHOLD", 3.0)  # read by the trainer and the summaries
     out = cb.sensitivity(
         base,
         [(1, 3, 4, 4)],

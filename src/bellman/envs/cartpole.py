@@ -39,6 +39,24 @@ X_THRESHOLD = 2.4
 THETA_THRESHOLD = 12 * 2 * math.pi / 360
 
 
+def _float32_at_or_above(edges: np.ndarray) -> np.ndarray:
+    """Per edge the smallest float32 ``c`` with ``float64(c) >= edge``.
+
+    For a float32 ``x``, ``x >= c`` then holds exactly when ``float64(x) >= edge``: if
+    ``x >= c`` then ``x >= c >= edge``; if ``x >= edge`` then ``x`` is a float32 at or above
+    the edge, so at or above the smallest one.
+    """
+    out = edges.astype(np.float32)
+    for j, e in enumerate(edges.tolist()):
+        c = out[j]
+        while float(c) < e:
+            c = np.nextafter(c, np.float32(np.inf))
+        while float(np.nextafter(c, np.float32(-np.inf))) >= e:
+            c = np.nextafter(c, np.float32(-np.inf))
+        out[j] = c
+    return out
+
+
 @dataclass(frozen=True)
 class CartPoleDiscretizer:
     """Uniform bins on chosen CartPole variables; ``discretizer(obs)`` gives state indices.
@@ -110,6 +128,17 @@ class CartPoleDiscretizer:
             (i, self.edges[i].tolist(), int(strides[i])) for i in range(n) if bins[i] > 1
         )
         object.__setattr__(self, "_scalar_plan", scalar_plan)
+        cols = [i for i, e, _ in scalar_plan for _ in e]
+        edges64 = np.array([x for _, e, _ in scalar_plan for x in e], dtype=np.float64)
+        weights = np.array([float(st) for _, e, st in scalar_plan for _ in e], dtype=np.float64)
+        compare_plan = (
+            np.array(cols, dtype=np.intp),
+            edges64,
+            _float32_at_or_above(edges64),
+            weights,
+        )
+        object.__setattr__(self, "_compare_plan", compare_plan)
+        object.__setattr__(self, "_scaled_weights", {})
 
     @property
     def edges(self) -> tuple[np.ndarray, ...]:
@@ -158,21 +187,31 @@ class CartPoleDiscretizer:
                 state += bisect.bisect_right(edges, values[i]) * stride
             return state
         if obs.ndim == 2 and obs.shape[1] == len(VARIABLES):
-            # A batch (n, 4) (the batched driver's hot path): per binned variable, the count
-            # of edges <= the value (as bisect_right above), one comparison per edge.
             if np.isnan(obs).any():
                 raise ValueError(f"observation contains NaN: {obs}")
-            state = np.zeros(obs.shape[0], dtype=np.int64)
-            count = np.empty(obs.shape[0], dtype=np.int64)
-            for i, edges, stride in self._scalar_plan:  # type: ignore[attr-defined]
-                col = obs[:, i]
-                np.greater_equal(col, edges[0], out=count, casting="unsafe")
-                for e in edges[1:]:
-                    count += col >= e
-                count *= stride
-                state += count
-            return state
+            return self._batch_states(obs)
         return self.bin_indices(obs) @ self._strides  # type: ignore[attr-defined]
+
+    def _batch_states(self, obs: np.ndarray, scale: int = 1) -> np.ndarray:
+        """``scale`` times the states of a batch ``(n, 4)`` of observations, no checks.
+
+        The batched trainers' path: every interior edge of every binned variable compared at
+        once, ``obs[:, var] >= edge``, and the comparisons summed with the variable's stride as
+        weight, which counts the edges ``<=`` each value as the scalar path's ``bisect_right``
+        does. A float32 observation (what CartPole-v1 returns) is compared with the float32
+        version of each edge, the smallest float32 at or above it, which gives the same
+        answer as comparing the observation's exact float64 value with the edge. NaN compares
+        as below every edge.
+        """
+        cols, edges64, edges32, weights = self._compare_plan  # type: ignore[attr-defined]
+        if not cols.size:
+            return np.zeros(obs.shape[0], dtype=np.int64)
+        edges = edges32 if obs.dtype == np.float32 else edges64
+        hits = obs[:, cols] >= edges
+        w = self._scaled_weights.get(scale)  # type: ignore[attr-defined]
+        if w is None:
+            w = self._scaled_weights[scale] = weights * float(scale)  # type: ignore[attr-defined]
+        return np.dot(hits, w).astype(np.int64)
 
     @property
     def is_symmetric(self) -> bool:

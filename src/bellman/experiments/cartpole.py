@@ -27,8 +27,9 @@ import numpy as np
 from tqdm.auto import tqdm
 
 from bellman.envs.cartpole import THETA_THRESHOLD, X_THRESHOLD, CartPoleDiscretizer
-from bellman.learning.q_learning import epsilon_greedy, greedy_actions, q_learning_update
+from bellman.learning.q_learning import greedy_actions
 from bellman.learning.schedules import Constant, LogarithmicDecay, Schedule
+from bellman.validation import as_array, as_float, as_int, as_int_sequence, fail
 
 ENV_ID = "CartPole-v1"
 #: Second word of the agent's seed, so the agent's and the environment's streams differ.
@@ -263,17 +264,24 @@ def solve_quantile(values: Sequence[int | None], q: float) -> float | None:
 
 
 def episodes_to_solve(
-    frames: Any, window: int = SOLVED_WINDOW, threshold: float = SOLVED_THRESHOLD
+    frames: Any, window: int | None = None, threshold: float | None = None
 ) -> int | None:
     """The first episode k (1-based) whose trailing window mean reaches the threshold.
 
     ``k`` is the smallest integer ``>= window`` with
     ``mean(frames[k - window], ..., frames[k - 1]) >= threshold``, i.e. the mean frames of
     episodes ``k - window + 1 .. k`` (1-based) is at least ``threshold``; ``None`` if no such k.
+    ``window`` and ``threshold`` default to ``SOLVED_WINDOW`` and ``SOLVED_THRESHOLD``.
+
+    Raises
+    ------
+    ValueError
+        If ``frames`` is not a 1-d sequence of finite numbers, ``window`` not a positive
+        integer or ``threshold`` not a finite number.
     """
-    f = np.asarray(frames, dtype=float)
-    if f.ndim != 1:
-        raise ValueError(f"frames must be 1-D, got shape {f.shape}")
+    window = SOLVED_WINDOW if window is None else as_int(window, "window", minimum=1)
+    threshold = SOLVED_THRESHOLD if threshold is None else as_float(threshold, "threshold")
+    f = as_array(frames, "frames", ndim=1)
     if f.size < window:
         return None
     sums = np.convolve(f, np.ones(window), mode="valid")  # sums[i] = f[i:i+window].sum()
@@ -281,8 +289,103 @@ def episodes_to_solve(
     return int(hit[0]) + window if hit.size else None
 
 
+class _SolvedWindow:
+    """The stopping rule of ``stop_when_solved``, one episode at a time.
+
+    ``add(f)`` records an episode's frames and says whether the last ``SOLVED_WINDOW``
+    episodes now meet ``SOLVED_THRESHOLD``, i.e. whether :func:`episodes_to_solve` of the
+    frames so far equals their count (a running integer sum, exact, instead of a
+    convolution per episode). Both drivers stop by it.
+    """
+
+    __slots__ = ("frames", "total", "window", "bar")
+
+    def __init__(self) -> None:
+        self.frames: list[int] = []
+        self.total = 0
+        self.window = SOLVED_WINDOW
+        self.bar = SOLVED_THRESHOLD * SOLVED_WINDOW
+
+    def add(self, f: int) -> bool:
+        frames = self.frames
+        frames.append(f)
+        self.total += f
+        if len(frames) > self.window:
+            self.total -= frames[-self.window - 1]
+        return len(frames) >= self.window and self.total >= self.bar
+
+
 def _make_env() -> gym.Env:
     return gym.make(ENV_ID)
+
+
+def agent_rng(seed: int) -> np.random.Generator:
+    """The exploration generator of a training seed: ``default_rng([seed, AGENT_STREAM])``."""
+    return np.random.default_rng([int(seed), AGENT_STREAM])
+
+
+def schedule_table(schedule: Schedule, n_episodes: int) -> np.ndarray:
+    """``schedule(t)`` for ``t = 0 .. n_episodes - 1``, computed once for a whole run.
+
+    Both drivers look their step sizes and exploration rates up in this table, so they use the
+    very same floats.
+    """
+    return np.asarray(schedule(np.arange(n_episodes)), dtype=float).reshape(n_episodes)
+
+
+#: Steps of exploration uniforms drawn from an agent's generator at a time (the stream is the
+#: same as drawing ``A + 2`` per step: numpy fills the block in order).
+UNIFORM_BLOCK = 256
+
+
+# --- the scalar transcriptions of the core rules -----------------------------------------------
+# The single-environment driver works on one agent; numpy's per-call overhead on 0-d arrays would
+# cost more than the arithmetic. These two functions restate, in plain Python floats on a table
+# held as nested lists, the rules of the learning core (bellman.learning.q_learning's
+# _epsilon_greedy_kernel and _q_update_kernel), operation for operation, so they give the same
+# bits; tests/test_q7_cartpole.py checks them against the core on random inputs with ties. They
+# are a reference for this driver only, not a second public implementation.
+
+
+def _scalar_epsilon_greedy(row: list[float], epsilon: float, u: list[float]) -> int:
+    """The core epsilon-greedy rule for one agent (``u`` = its ``A + 2`` uniforms)."""
+    n = len(row)
+    if u[0] < epsilon:
+        return min(int(u[1] * n), n - 1)
+    best = row[0]
+    for v in row[1:]:
+        if v > best:
+            best = v
+    greedy, best_key = 0, (u[2] if row[0] == best else -1.0)
+    for k in range(1, n):
+        key = u[2 + k] if row[k] == best else -1.0
+        if key > best_key:
+            greedy, best_key = k, key
+    return greedy
+
+
+def _scalar_q_update(
+    table: list[list[float]],
+    s: int,
+    a: int,
+    reward: float,
+    s2: int,
+    *,
+    discount: float,
+    alpha: float,
+) -> None:
+    """The core update for one agent, in place.
+
+    ``Q[s][a] += alpha (R + discount max Q[s2] - Q[s][a])``.
+    """
+    row = table[s2]
+    best = row[0]
+    for v in row[1:]:
+        if v > best:
+            best = v
+    q_sa = table[s][a]
+    target = reward + discount * best
+    table[s][a] = q_sa + alpha * (target - q_sa)
 
 
 def train(config: CartPoleConfig, seed: int, progress: Any = None) -> TrainResult:
@@ -293,67 +396,110 @@ def train(config: CartPoleConfig, seed: int, progress: Any = None) -> TrainResul
     config
         The study's configuration.
     seed
-        Training seed (environment and agent, see the module docstring).
+        Training seed (environment and agent, see the module docstring): an integer in
+        ``[0, config.eval_seed_base)``.
     progress
         Optional tqdm bar, advanced by one per episode.
+
+    Raises
+    ------
+    ValueError
+        If ``config`` is not a :class:`CartPoleConfig` or ``seed`` is not such an integer.
     """
+    config = _check_config(config)
+    seed = as_int(seed, "seed", minimum=0, maximum=config.eval_seed_base - 1)
     disc = config.discretizer()
     env = _make_env()
-    rng = np.random.default_rng([int(seed), AGENT_STREAM])
-    q = np.full((disc.n_states, int(env.action_space.n)), float(config.q_init))
+    rng = agent_rng(seed)
+    n_actions = int(env.action_space.n)
+    table = np.full((disc.n_states, n_actions), float(config.q_init)).tolist()
     gamma = float(config.gamma)
-    mirror = disc.mirror_table() if config.mirror else None
-    n_actions = q.shape[1]
-    frames: list[int] = []
+    mirror = disc.mirror_table().tolist() if config.mirror else None
+    alpha_of = schedule_table(config.alpha, config.n_episodes).tolist()
+    eps_of = schedule_table(config.epsilon, config.n_episodes).tolist()
+    uniforms: list[list[float]] = []
+    record = _SolvedWindow()
+    frames = record.frames
     for episode in range(config.n_episodes):
-        alpha, epsilon = config.alpha(episode), config.epsilon(episode)
-        obs, _ = env.reset(seed=int(seed) if episode == 0 else None)
+        alpha, epsilon = alpha_of[episode], eps_of[episode]
+        obs, _ = env.reset(seed=seed if episode == 0 else None)
         state = disc(obs)
         steps = 0
         while True:
-            action = epsilon_greedy(q[state], epsilon, rng)
+            if not uniforms:
+                uniforms = rng.random((UNIFORM_BLOCK, n_actions + 2)).tolist()[::-1]
+            action = _scalar_epsilon_greedy(table[state], epsilon, uniforms.pop())
             obs, reward, terminated, truncated, _ = env.step(action)
             next_state = disc(obs)
             # Bootstrap unless the pole fell or the cart left: truncation at 500 is not an end.
-            q_learning_update(q, state, action, reward, next_state, terminated, alpha, gamma, out=q)
+            discount = 0.0 if terminated else gamma
+            _scalar_q_update(
+                table, state, action, reward, next_state, discount=discount, alpha=alpha
+            )
             if mirror is not None:  # the reflected transition, equally valid (odd dynamics)
-                q_learning_update(
-                    q,
-                    int(mirror[state]),
+                _scalar_q_update(
+                    table,
+                    mirror[state],
                     n_actions - 1 - action,
                     reward,
-                    int(mirror[next_state]),
-                    terminated,
-                    alpha,
-                    gamma,
-                    out=q,
+                    mirror[next_state],
+                    discount=discount,
+                    alpha=alpha,
                 )
             steps += 1
             state = next_state
             if terminated or truncated:
                 break
-        frames.append(steps)
+        solved = record.add(steps)
         if progress is not None:
             progress.update(1)
-        if config.stop_when_solved and episodes_to_solve(frames[-SOLVED_WINDOW:]) is not None:
+        if config.stop_when_solved and solved:
             break
     env.close()
-    return TrainResult(int(seed), q, np.asarray(frames, dtype=np.int64))
+    return TrainResult(seed, np.asarray(table, dtype=float), np.asarray(frames, dtype=np.int64))
 
 
-def evaluate(q: np.ndarray, discretizer: CartPoleDiscretizer, seeds: list[int]) -> np.ndarray:
+def _check_tables(q: Any, discretizer: CartPoleDiscretizer, batch: bool) -> np.ndarray:
+    """Finite float Q-tables ``(S, 2)`` (``(N, S, 2)`` if ``batch``) for ``discretizer``."""
+    shape = ("N, " if batch else "") + f"{discretizer.n_states}, 2"
+    want = (discretizer.n_states, 2)
+    if (
+        not isinstance(q, np.ndarray)
+        or q.dtype.kind != "f"
+        or q.ndim != (3 if batch else 2)
+        or q.shape[-2:] != want
+    ):
+        raise fail("q", f"a float array of shape ({shape})", q)
+    if not np.isfinite(q).all():
+        raise ValueError("q must contain only finite numbers, got NaN or infinity")
+    return q
+
+
+def evaluate(q: np.ndarray, discretizer: CartPoleDiscretizer, seeds: Sequence[int]) -> np.ndarray:
     """Frames of the greedy policy of ``q`` (epsilon = 0, no learning), one episode per seed.
 
     Ties go to the lowest action index, so evaluation uses no random numbers besides the
-    environment's ``reset(seed=...)``.
+    environment's ``reset(seed=...)``. The table is fixed, so its greedy action per state is
+    computed once (:func:`~bellman.learning.q_learning.greedy_actions`).
+
+    Raises
+    ------
+    ValueError
+        If ``discretizer`` is not a :class:`CartPoleDiscretizer`, ``q`` not a finite float
+        ``(S, 2)`` table for it, or ``seeds`` not a sequence of non-negative integers.
     """
+    if not isinstance(discretizer, CartPoleDiscretizer):
+        raise fail("discretizer", "a CartPoleDiscretizer", discretizer)
+    q = _check_tables(q, discretizer, batch=False)
+    seeds = as_int_sequence(seeds, "seeds", minimum=0, nonempty=False)
+    policy = np.asarray(greedy_actions(q)).reshape(-1).tolist()
     env = _make_env()
     out = []
     for s in seeds:
-        obs, _ = env.reset(seed=int(s))
+        obs, _ = env.reset(seed=s)
         steps = 0
         while True:
-            obs, _, terminated, truncated, _ = env.step(greedy_actions(q[discretizer(obs)]))
+            obs, _, terminated, truncated, _ = env.step(policy[discretizer(obs)])
             steps += 1
             if terminated or truncated:
                 break
@@ -362,8 +508,15 @@ def evaluate(q: np.ndarray, discretizer: CartPoleDiscretizer, seeds: list[int]) 
     return np.asarray(out, dtype=np.int64)
 
 
+def _check_config(config: Any) -> CartPoleConfig:
+    if not isinstance(config, CartPoleConfig):
+        raise fail("config", "a CartPoleConfig", config)
+    return config
+
+
 def run(config: CartPoleConfig, progress: bool = True) -> CartPoleResult:
     """Train and evaluate one agent per seed of ``config``."""
+    config = _check_config(config)
     disc = config.discretizer()
     results = []
     with tqdm(

@@ -1,33 +1,31 @@
-"""Q7(ii), batched: N independent Q-learning agents on gymnasium's vectorized CartPole-v1.
+"""Q7(ii), batched: many independent Q-learning agents on gymnasium's vectorized CartPole-v1.
 
-The same study as :mod:`bellman.experiments.cartpole`, with the agents of all seeds trained
-at once: their Q-tables are stacked into one ``(N, S, A)`` array and each agent drives one
-sub-environment of ``gymnasium.make_vec("CartPole-v1", num_envs=N,
-vectorization_mode="vector_entry_point")`` (gymnasium's own ``CartPoleVectorEnv``: the same
-physics as ``CartPoleEnv``, written for arrays). Every step calls the very functions the
-scalar driver calls, :func:`~bellman.learning.q_learning.epsilon_greedy` and
-:func:`~bellman.learning.q_learning.q_learning_update`, on the whole batch, so there is one
-implementation of the update. :func:`run_batched` returns the scalar driver's
+The same study as :mod:`bellman.experiments.cartpole`, with the agents of many seeds trained
+at once: their Q-tables are stacked into one ``(N, S, A)`` array and each busy *slot* (one
+sub-environment of ``gymnasium.make_vec("CartPole-v1", num_envs=M,
+vectorization_mode="vector_entry_point")``, gymnasium's own ``CartPoleVectorEnv``: the same
+physics as ``CartPoleEnv``, written for arrays) runs one agent. Every step calls the learning
+core's kernels (:mod:`bellman.learning.q_learning`) on all slots at once, so there is one
+implementation of each equation. :func:`run_batched` returns the scalar driver's
 :class:`~bellman.experiments.cartpole.CartPoleResult`, so a caller swaps ``run(config)`` for
 ``run_batched(config)``.
 
-The vector environment resets a finished sub-environment *on the next step*
-(``AutoresetMode.NEXT_STEP``): the step after a termination or truncation ignores the action
-and returns the first observation of the new episode with reward 0. That step is not a
-transition: it is not learned from (the agent's step size is 0 on it, which leaves its table
-bit for bit unchanged) and not counted as a frame. A finished agent (its ``n_episodes`` done,
-or solved under ``stop_when_solved``) stops learning the same way while the batch runs on
-until every agent is finished.
+Slots and the queue. The seeds wait in a queue; a slot whose agent has finished (its
+``n_episodes`` done, or solved under ``stop_when_solved``) takes the next seed at once, so no
+sub-environment idles while seeds wait. Once the queue is empty, a finished slot idles (its
+steps go to a scratch table and are neither learned from nor counted), and when half of the
+slots are idle the busy ones move to a vector environment half the size.
 
-Seeding. The scalar driver gives seed ``k`` its own environment, ``reset(seed=k)``. The vector
-environment has ONE random stream for the starting states of all its sub-environments, so a
-batched run cannot reproduce the scalar run of a seed, and agent ``i``'s episodes depend on
-the whole tuple ``config.seeds`` (their order included), not on ``seeds[i]`` alone. The batch is
-seeded once, ``env.reset(seed=env_seed(seeds))``, with ``env_seed`` drawn from
-``numpy.random.SeedSequence([ENV_STREAM, *seeds])``; the agents' exploration comes from one
-generator ``numpy.random.default_rng([BATCH_AGENT_STREAM, *seeds])`` for the batch. The same
-config therefore gives the same Q-tables and frames, bit for bit, every time; the learning
-statistics over seeds agree with the scalar driver's (checked in ``tests/test_q7_batched.py``).
+Seeding: each agent is its scalar run. The scalar driver seeds seed ``k``'s environment once,
+``reset(seed=k)``, and draws every later episode's start from the same gymnasium generator; it
+explores with :func:`~bellman.experiments.cartpole.agent_rng`. Here each agent carries both
+streams itself: at the end of an episode its sub-environment is set directly to the agent's
+next starting state (so the vector environment's own autoreset, which would ignore the action
+and draw from the one stream all sub-environments share, never happens to a busy slot), and
+its ``A + 2`` exploration uniforms per step come from its own generator, drawn
+``UNIFORM_BLOCK`` steps at a time. An agent's table and frames therefore do not depend on
+its slot, its batch or its neighbours: ``train_batched`` of seed ``k`` equals ``train`` of
+seed ``k`` bit for bit (checked in ``tests/test_q7_batched.py``).
 
 Evaluation (:func:`evaluate_batched`) is exactly the scalar :func:`~bellman.experiments.
 cartpole.evaluate`: episode ``j`` starts from the state that the scalar environment's
@@ -44,35 +42,46 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from gymnasium.utils import seeding
 from tqdm.auto import tqdm
 
 from bellman.envs.cartpole import CartPoleDiscretizer
 from bellman.experiments.cartpole import (
     ENV_ID,
-    SOLVED_WINDOW,
     CartPoleConfig,
     CartPoleResult,
     SeedResult,
     TrainResult,
+    _check_tables,
     _fields,
+    _SolvedWindow,
+    agent_rng,
     episodes_to_solve,
+    schedule_table,
     solve_quantile,
 )
-from bellman.learning.q_learning import epsilon_greedy, greedy_actions, q_learning_update
+from bellman.learning.q_learning import _epsilon_greedy_kernel, _greedy_kernel, _q_update_kernel
 from bellman.learning.schedules import Schedule
+from bellman.validation import as_int, as_int_sequence, fail
 
-#: First word of the vector environment's seed sequence (the rest are the config's seeds).
-ENV_STREAM = 5_1093
-#: First word of the batch's exploration generator (differs from the scalar AGENT_STREAM use).
-BATCH_AGENT_STREAM = 7_4772
+#: Most sub-environments of one training batch by default (more seeds queue for a slot).
+MAX_SLOTS = 1024
+#: Exploration uniforms held for all slots at once, in doubles (4 MB): a block of
+#: ``ring_block(slots)`` steps, refilled every block, one generator call per agent and block.
+RING_DOUBLES = 1 << 19
+#: Slots whose draws are transposed into the ring at a time.
+RING_CHUNK = 64
+
+
+def ring_block(slots: int) -> int:
+    """Steps of exploration uniforms drawn per agent at a time, for ``slots`` slots."""
+    return int(min(4096, max(64, RING_DOUBLES // (4 * slots))))
+
+
+#: CartPole-v1's starting states: each variable uniform in [START_LOW, START_HIGH].
+START_LOW, START_HIGH = -0.05, 0.05
 #: Most sub-environments in one evaluation batch (bounds memory: ~100 bytes per sub-env).
 EVAL_CHUNK = 50_000
-
-
-def env_seed(seeds: Sequence[int]) -> int:
-    """The vector environment's ``reset(seed=...)`` for a batch of training seeds."""
-    ss = np.random.SeedSequence([ENV_STREAM, *(int(s) for s in seeds)])
-    return int(ss.generate_state(1, np.uint64)[0])
 
 
 def _make_vec_env(num_envs: int) -> gym.vector.VectorEnv:
@@ -81,22 +90,42 @@ def _make_vec_env(num_envs: int) -> gym.vector.VectorEnv:
 
 def _check_config(config: Any) -> CartPoleConfig:
     if not isinstance(config, CartPoleConfig):
-        raise ValueError(f"config must be a CartPoleConfig, got {type(config).__name__}")
+        raise fail("config", "a CartPoleConfig", config)
     return config
+
+
+def _inner(env: Any) -> Any:
+    """Gymnasium's ``CartPoleVectorEnv`` under ``env``, checked for what the trainers touch."""
+    inner = env.unwrapped
+    state = getattr(inner, "state", None)
+    if (
+        not isinstance(state, np.ndarray)
+        or state.shape != (4, env.num_envs)
+        or not isinstance(getattr(inner, "prev_done", None), np.ndarray)
+        or not isinstance(getattr(inner, "steps", None), np.ndarray)
+    ):
+        raise RuntimeError(
+            "cannot set the starting states: gymnasium's CartPoleVectorEnv no longer keeps a "
+            f"(4, num_envs) float array `state` with `steps` and `prev_done` (got "
+            f"{type(state).__name__})"
+        )
+    return inner
 
 
 def train_batched(
     config: CartPoleConfig,
     progress: Any = None,
     alphas: Sequence[Schedule] | None = None,
+    slots: int | None = None,
 ) -> list[TrainResult]:
-    """Train one agent per seed of ``config``, all at once, on the vectorized CartPole-v1.
+    """Train one agent per seed of ``config`` on sub-environments of one vectorized CartPole-v1.
 
-    Agent ``i`` (seed ``config.seeds[i]``) follows the scalar :func:`~bellman.experiments.
-    cartpole.train` exactly (epsilon-greedy action, the update of equation (3) bootstrapping
-    through the 500-frame truncation, the mirrored update if ``config.mirror``, ``alpha`` and
-    ``epsilon`` indexed by its own episode count, its own ``n_episodes`` and
-    ``stop_when_solved``); only its random streams differ (see the module docstring).
+    Agent ``i`` (seed ``config.seeds[i]``) is exactly the scalar :func:`~bellman.experiments.
+    cartpole.train` of that seed, bit for bit: the same starting states (its own gymnasium
+    generator seeded with the seed), the same exploration uniforms (its own
+    :func:`~bellman.experiments.cartpole.agent_rng`), the same kernels of
+    :mod:`bellman.learning.q_learning`, the same schedules, ``n_episodes`` and
+    ``stop_when_solved``. Which slot, batch or neighbours it has does not change its learning.
 
     Parameters
     ----------
@@ -108,88 +137,180 @@ def train_batched(
         Optional step-size schedule per agent (one per seed), in place of ``config.alpha``;
         this lets agents that differ only in their step size share one batch (the
         sensitivity study).
+    slots
+        Sub-environments stepped at once, a positive integer (default: one per seed, at most
+        ``MAX_SLOTS``); with fewer slots than seeds the seeds queue for a free slot.
 
     Returns
     -------
     list of TrainResult
         One per seed, in the order of ``config.seeds``.
+
+    Raises
+    ------
+    ValueError
+        If ``config`` is not a :class:`CartPoleConfig`, ``alphas`` not one Schedule per seed,
+        or ``slots`` not a positive integer.
     """
     config = _check_config(config)
-    seeds = [int(s) for s in config.seeds]
+    seeds = list(config.seeds)
     n = len(seeds)
-    disc = config.discretizer()
-    env = _make_vec_env(n)
-    n_actions = int(env.single_action_space.n)
-    rng = np.random.default_rng([BATCH_AGENT_STREAM, *seeds])
-    q = np.full((n, disc.n_states, n_actions), float(config.q_init))
-    gamma = float(config.gamma)
-    mirror = disc.mirror_table() if config.mirror else None
-    agents = np.arange(n)
-    episode = np.zeros(n, dtype=np.int64)  # finished episodes of each agent
-    steps = np.zeros(n, dtype=np.int64)  # frames of each agent's current episode
-    active = np.ones(n, dtype=bool)  # still training
-    resetting = np.zeros(n, dtype=bool)  # this step of the sub-env is its autoreset
-    frames: list[list[int]] = [[] for _ in range(n)]
-    # alpha(t) and epsilon(t) for every episode count t an agent can be at, looked up per step.
-    ts = np.arange(config.n_episodes + 1)
     if alphas is None:
         alphas = [config.alpha] * n
+    if isinstance(alphas, Schedule | str | bytes) or not isinstance(alphas, Sequence):
+        raise fail("alphas", f"a sequence of one Schedule per seed ({n})", alphas)
     alphas = list(alphas)
     if len(alphas) != n or not all(isinstance(a, Schedule) for a in alphas):
         raise ValueError(
             f"alphas must hold one Schedule per seed ({n}), got {len(alphas)} "
             f"({sorted({type(a).__name__ for a in alphas})})"
         )
-    alpha_of = np.stack([np.asarray(a(ts), dtype=float) for a in alphas])  # (agent, episode)
-    eps_of = np.asarray(config.epsilon(np.arange(config.n_episodes + 1)), dtype=float)
-    flat_q = q.reshape(-1, n_actions)  # row i * S + s is agent i's Q(s, .)
-    rows = agents * disc.n_states
-
-    obs, _ = env.reset(seed=env_seed(seeds))
-    state = disc(obs)
-    while active.any():
-        learns = active & ~resetting
-        alpha = np.where(learns, alpha_of[agents, episode], 0.0)  # 0: the table stays as is
-        action = epsilon_greedy(flat_q[rows + state], eps_of[episode], rng)
-        obs, reward, terminated, truncated, _ = env.step(action)
-        next_state = disc(obs)
-        # Bootstrap unless the pole fell or the cart left: truncation at 500 is not an end.
-        # (validate=False: states come from the discretizer, actions from epsilon_greedy and
-        # step sizes from the validated schedules, so all lie in range by construction.)
-        q_learning_update(
-            q, state, action, reward, next_state, terminated, alpha, gamma, out=q, validate=False
+    n_slots = MAX_SLOTS if slots is None else as_int(slots, "slots", minimum=1)
+    n_slots = min(n_slots, n)
+    disc = config.discretizer()
+    n_states, n_actions, n_u = disc.n_states, 2, 4
+    n_episodes = config.n_episodes
+    gamma = float(config.gamma)
+    # Per agent (plus one scratch agent, index n, that idle slots write into): its table, its
+    # step size and exploration rate per episode, and its frames per episode.
+    q = np.full((n + 1, n_states, n_actions), float(config.q_init))
+    flat_q = q.reshape(-1)
+    tables: dict[Schedule, np.ndarray] = {}
+    alpha_of = np.zeros((n + 1, n_episodes))
+    for i, a in enumerate(alphas):
+        alpha_of[i] = (
+            tables[a] if a in tables else tables.setdefault(a, schedule_table(a, n_episodes))
         )
-        if mirror is not None:  # the reflected transition, equally valid (odd dynamics)
-            q_learning_update(
-                q,
-                mirror[state],
-                n_actions - 1 - action,
+    eps_of = schedule_table(config.epsilon, n_episodes)
+    alpha_rows = [row.tolist() for row in alpha_of[:n]]
+    eps_list = eps_of.tolist()
+    records = [_SolvedWindow() for _ in range(n)]  # each agent's frames and stopping rule
+    # Flat offsets: Q(s, a) of agent i is flat_q[i * S * A + s * A + a].
+    table_size = n_states * n_actions
+    if config.mirror:  # flat index of Q(s, 0) of any agent -> that of Q(mirror(s), 0)
+        mirror_of = np.zeros(table_size, dtype=np.int64)
+        mirror_of[::n_actions] = disc.mirror_table() * n_actions
+        mirror_row = (np.arange(n + 1)[:, None] * table_size + mirror_of).reshape(-1)
+    # Each agent's episode starts (its gymnasium generator's uniforms, as in the scalar
+    # reset) and the offsets of their observed states, drawn when the agent takes a slot.
+    starts: dict[int, np.ndarray] = {}
+    start_offsets: dict[int, list[int]] = {}
+    rngs: dict[int, np.random.Generator] = {}
+    queue = list(range(n - 1, -1, -1))  # pop() gives the seeds in order
+
+    env = _make_vec_env(n_slots)
+    env.reset(seed=0)  # allocates the state arrays; every busy slot's start is then set
+    inner = _inner(env)
+    slot_agent = [n] * n_slots  # n: idle
+    base = np.full(n_slots, n * table_size, dtype=np.int64)  # flat offset of the slot's table
+    row = np.zeros(n_slots, dtype=np.int64)  # flat index of Q(S, 0) of the slot's state
+    steps = np.zeros(n_slots, dtype=np.int64)  # frames of the current episode
+    slot_alpha = np.zeros(n_slots)
+    slot_eps = np.zeros(n_slots)
+    # Exploration uniforms: ring[i, t % B] holds slot i's A + 2 uniforms for step t. Every
+    # B steps each busy slot draws the next B steps' worth from its agent's generator; an
+    # agent that takes a slot in between draws what is left of the current B steps.
+    block = ring_block(n_slots)
+    ring = np.zeros((n_slots, block, n_u))
+    t = 0
+
+    def refill() -> None:
+        for i, k in enumerate(slot_agent):
+            if k != n:  # an idle slot keeps stale uniforms (its steps are not learned)
+                rngs[k].random(out=ring[i])
+
+    def begin(i: int, k: int) -> None:
+        """Slot i starts agent k's next episode."""
+        e = len(records[k].frames)
+        inner.state[:, i] = starts[k][e]
+        inner.steps[i] = 0
+        inner.prev_done[i] = False
+        row[i] = base[i] + start_offsets[k][e]
+        steps[i] = 0
+        slot_alpha[i] = alpha_rows[k][e]
+        slot_eps[i] = eps_list[e]
+
+    def load(i: int, when: int) -> bool:
+        """Slot i takes the next seed of the queue (True), or idles on the scratch table."""
+        if not queue:
+            slot_agent[i] = n
+            base[i] = n * table_size
+            slot_alpha[i] = slot_eps[i] = 0.0
+            return False
+        k = queue.pop()
+        gen = seeding.np_random(seeds[k])[0]  # the scalar env's reset(seed=seeds[k])
+        starts[k] = gen.uniform(low=START_LOW, high=START_HIGH, size=(n_episodes, 4))
+        start_offsets[k] = disc._batch_states(starts[k].astype(np.float32), n_actions).tolist()
+        rngs[k] = agent_rng(seeds[k])
+        slot_agent[i] = k
+        base[i] = k * table_size
+        r = when % block
+        if r:  # the rest of this block now; the whole next block at its start
+            rngs[k].random(out=ring[i, r:])
+        begin(i, k)
+        return True
+
+    busy = sum(load(i, 0) for i in range(n_slots))
+    columns: list[Any] = [None] * n_actions
+    shifted = [flat_q[k:] for k in range(n_actions)]  # shifted[k][j] = flat_q[j + k]
+    while busy:
+        if t % block == 0:
+            refill()
+        u = ring[:, t % block].T  # u[j] = the j-th uniform of every slot
+        for k in range(n_actions):
+            columns[k] = shifted[k][row]  # Q(S, k)
+        action = _epsilon_greedy_kernel(columns, slot_eps, u)
+        obs, reward, terminated, truncated, _ = env.step(action)
+        next_row = base + disc._batch_states(obs, n_actions)
+        # Bootstrap unless the pole fell or the cart left: truncation at 500 is not an end.
+        discount = np.where(terminated, 0.0, gamma)
+        _q_update_kernel(flat_q, row + action, next_row, n_actions, reward, discount, slot_alpha)
+        if config.mirror:  # the reflected transition, equally valid (odd dynamics)
+            _q_update_kernel(
+                flat_q,
+                mirror_row[row] + (n_actions - 1 - action),
+                mirror_row[next_row],
+                n_actions,
                 reward,
-                mirror[next_state],
-                terminated,
-                alpha,
-                gamma,
-                out=q,
-                validate=False,
+                discount,
+                slot_alpha,
             )
-        steps += learns
+        steps += 1
+        row = next_row
+        t += 1
         ended = terminated | truncated
-        for i in np.flatnonzero(learns & ended).tolist():
-            frames[i].append(int(steps[i]))
-            steps[i] = 0
-            episode[i] += 1
-            if episode[i] >= config.n_episodes or (
-                config.stop_when_solved
-                and episodes_to_solve(frames[i][-SOLVED_WINDOW:]) is not None
-            ):
-                active[i] = False
+        if not ended.any():
+            continue
+        for i in np.flatnonzero(ended).tolist():
+            k = slot_agent[i]
+            if k == n:
+                continue  # an idle slot: gymnasium's own autoreset takes it on
+            solved = records[k].add(int(steps[i]))
             if progress is not None:
                 progress.update(1)
-        resetting = ended  # the vector env resets these sub-envs on the next step
-        state = next_state
+            if len(records[k].frames) >= n_episodes or (config.stop_when_solved and solved):
+                del starts[k], start_offsets[k], rngs[k]
+                busy -= not load(i, t)
+            else:
+                begin(i, k)
+        if not queue and busy and 2 * busy <= len(slot_agent) and len(slot_agent) > 1:
+            # Half the slots idle and nobody waiting: the busy ones move to a smaller env.
+            keep = np.array([i for i, k in enumerate(slot_agent) if k != n])
+            small = _make_vec_env(len(keep))
+            small.reset(seed=0)
+            small_inner = _inner(small)
+            small_inner.state[:] = inner.state[:, keep]
+            small_inner.steps[:] = inner.steps[keep]
+            small_inner.prev_done[:] = False
+            env.close()
+            env, inner = small, small_inner
+            slot_agent = [slot_agent[i] for i in keep.tolist()]
+            base, row, steps = base[keep], row[keep], steps[keep]
+            slot_alpha, slot_eps = slot_alpha[keep], slot_eps[keep]
+            ring = ring[keep]
     env.close()
     return [
-        TrainResult(seed, q[i].copy(), np.asarray(frames[i], dtype=np.int64))
+        TrainResult(seed, q[i].copy(), np.asarray(records[i].frames, dtype=np.int64))
         for i, seed in enumerate(seeds)
     ]
 
@@ -207,17 +328,7 @@ def initial_states(seeds: Sequence[int]) -> np.ndarray:
 
 def _set_states(env: Any, states: np.ndarray) -> np.ndarray:
     """Start every sub-env of a freshly reset ``CartPoleVectorEnv`` from ``states`` (M, 4)."""
-    inner = env.unwrapped
-    current = getattr(inner, "state", None)
-    if (
-        not isinstance(current, np.ndarray)
-        or current.shape != states.T.shape
-        or not hasattr(inner, "prev_done")
-    ):
-        raise RuntimeError(
-            "cannot set the starting states: gymnasium's CartPoleVectorEnv no longer keeps a "
-            f"(4, num_envs) float array `state` (got {type(current).__name__})"
-        )
+    inner = _inner(env)
     inner.state = np.ascontiguousarray(states.T, dtype=np.float64)
     inner.steps[:] = 0
     inner.prev_done[:] = False
@@ -236,7 +347,7 @@ def evaluate_batched(
     Parameters
     ----------
     q
-        ``(N, S, A)`` float tables, ``S = discretizer.n_states``, ``A = 2``, no NaN.
+        ``(N, S, 2)`` float tables, ``S = discretizer.n_states``, finite.
     discretizer
         The observation discretizer the tables were learned with.
     seeds
@@ -246,49 +357,42 @@ def evaluate_batched(
     -------
     numpy.ndarray
         ``(N, len(seeds))`` int64 frames; ``out[i, j]`` is agent ``i``'s episode ``j``.
+
+    Raises
+    ------
+    ValueError
+        If ``discretizer`` is not a :class:`CartPoleDiscretizer`, ``q`` not finite float
+        tables of that shape, or ``seeds`` not non-negative integers.
     """
     if not isinstance(discretizer, CartPoleDiscretizer):
-        raise ValueError(
-            f"discretizer must be a CartPoleDiscretizer, got {type(discretizer).__name__}"
-        )
-    if (
-        not isinstance(q, np.ndarray)
-        or q.ndim != 3
-        or q.shape[1:] != (discretizer.n_states, 2)
-        or not np.issubdtype(q.dtype, np.floating)
-    ):
-        raise ValueError(
-            f"q must be a float array of shape (N, {discretizer.n_states}, 2), got "
-            f"{type(q).__name__} with shape {getattr(q, 'shape', None)}"
-        )
-    if np.isnan(q).any():
-        raise ValueError("q contains NaN")
-    seeds = list(seeds)
-    bad = [s for s in seeds if isinstance(s, bool) or not isinstance(s, (int, np.integer)) or s < 0]
-    if bad:
-        raise ValueError(f"seeds must be non-negative integers, got {bad[:5]}")
+        raise fail("discretizer", "a CartPoleDiscretizer", discretizer)
+    q = _check_tables(q, discretizer, batch=True)
+    seeds = list(as_int_sequence(seeds, "seeds", minimum=0, nonempty=False))
     n, e = q.shape[0], len(seeds)
     out = np.zeros(n * e, dtype=np.int64)
     if n * e == 0:
         return out.reshape(n, e)
+    policy = _greedy_kernel(q)  # (N, S): the tables are fixed during evaluation
     starts = np.tile(initial_states(seeds), (n, 1))  # row m: agent m // e, episode m % e
     agent_of = np.repeat(np.arange(n), e)
     for lo in range(0, n * e, EVAL_CHUNK):
         hi = min(lo + EVAL_CHUNK, n * e)
-        out[lo:hi] = _greedy_frames(q, agent_of[lo:hi], starts[lo:hi], discretizer)
+        out[lo:hi] = _greedy_frames(policy, agent_of[lo:hi], starts[lo:hi], discretizer)
     return out.reshape(n, e)
 
 
 def _greedy_frames(
-    q: np.ndarray, agent_of: np.ndarray, starts: np.ndarray, disc: CartPoleDiscretizer
+    policy: np.ndarray, agent_of: np.ndarray, starts: np.ndarray, disc: CartPoleDiscretizer
 ) -> np.ndarray:
     env = _make_vec_env(len(starts))
     env.reset(seed=0)  # allocates the state; every start is then overwritten
     obs = _set_states(env, starts)
     frames = np.zeros(len(starts), dtype=np.int64)
     running = np.ones(len(starts), dtype=bool)
+    rows = agent_of * disc.n_states
+    flat_policy = policy.reshape(-1)
     while running.any():
-        obs, _, terminated, truncated, _ = env.step(greedy_actions(q[agent_of, disc(obs)]))
+        obs, _, terminated, truncated, _ = env.step(flat_policy[rows + disc._batch_states(obs)])
         frames += running
         running &= ~(terminated | truncated)  # later steps of a finished sub-env do not count
     env.close()
@@ -413,9 +517,7 @@ def sensitivity(
 
 
 __all__ = [
-    "BATCH_AGENT_STREAM",
-    "ENV_STREAM",
-    "env_seed",
+    "MAX_SLOTS",
     "evaluate_batched",
     "initial_states",
     "run_batched",

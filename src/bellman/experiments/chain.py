@@ -137,7 +137,15 @@ def train(config: ChainConfig, q_star: np.ndarray, epsilon: Schedule) -> ChainRu
             action = epsilon_greedy(q[state], eps, rng)
             next_state, reward, terminated, truncated, _ = env.step(action)
             q_learning_update(
-                q, state, action, reward, next_state, terminated, alpha, config.gamma, out=q
+                q,
+                state,
+                action,
+                reward,
+                next_state,
+                terminated,
+                alpha=alpha,
+                gamma=config.gamma,
+                out=q,
             )
             visits[state, action] += 1
             steps += 1

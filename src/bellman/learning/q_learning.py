@@ -1,75 +1,124 @@
-"""Tabular Q-learning: the update of the homework's equation (3) and epsilon-greedy actions.
+r"""Tabular Q-learning: the update of the homework's equation (3) and epsilon-greedy actions.
 
 Both functions work on one agent or on a batch of independent agents. ``q`` has shape
 ``(..., S, A)``; every per-agent argument (state, action, reward, ...) has the batch shape
-``...`` (scalars for one agent). The batched trainer calls the same functions as the
-single-agent driver, so there is one implementation of each equation.
+``...`` (scalars for one agent). Each equation has one implementation, a private kernel on
+flat arrays (:func:`_q_update_kernel`, :func:`_epsilon_greedy_kernel`); the public functions
+check their arguments and call it, and the batched CartPole trainer, which builds its
+arguments itself (states from the discretizer, actions from the kernel, step sizes from
+validated schedules), calls the kernels directly, skipping the checks but not the arithmetic.
+
+The kernels loop over the ``A`` action columns (a handful) rather than reducing along an
+axis, which costs numpy a fixed overhead per call that dominates at CartPole's two actions;
+the same loop serves every ``A``.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
+from bellman.validation import as_array, as_index_array, as_probability, fail
 
-def _check_table(q: Any) -> np.ndarray:
-    if not isinstance(q, np.ndarray) or q.ndim < 2 or not np.issubdtype(q.dtype, np.floating):
-        shape = getattr(q, "shape", None)
-        raise ValueError(
-            f"q must be a float array of shape (..., S, A), got {type(q).__name__} "
-            f"with shape {shape}"
-        )
+__all__ = ["epsilon_greedy", "greedy_actions", "q_learning_update"]
+
+
+# --- the kernels (no checks: callers guarantee shapes, ranges and finiteness) ----------------
+
+
+def _q_update_kernel(
+    flat_q: np.ndarray,
+    sa: np.ndarray,
+    next_row: np.ndarray,
+    n_actions: int,
+    reward: Any,
+    discount: Any,
+    alpha: Any,
+) -> None:
+    r"""Equation (3) in place on flat tables.
+
+    ``Q[sa] += alpha (R + discount max_a Q[S', a] - Q[sa])``: ``flat_q`` is a 1-D view of
+    the stacked tables, ``sa`` the flat index of each agent's ``(S, A)`` entry, ``next_row``
+    the flat index of ``Q(S', 0)``, so ``next_row + k`` is ``Q(S', k)``; ``discount`` is
+    ``gamma (1 - terminated)``. Every agent's ``sa`` must lie in its own table (distinct
+    entries), as it does for independent agents.
+    """
+    best = flat_q[next_row]
+    for k in range(1, n_actions):
+        np.maximum(best, flat_q[k:][next_row], out=best)  # Q(S', k) without index arithmetic
+    q_sa = flat_q[sa]
+    target = reward + discount * best
+    flat_q[sa] = q_sa + alpha * (target - q_sa)
+
+
+def _epsilon_greedy_kernel(values: Sequence[np.ndarray], epsilon: Any, u: Any) -> np.ndarray:
+    """Epsilon-greedy actions from the action columns ``values[k] = Q(s, k)`` and uniforms ``u``.
+
+    ``u[0]`` is the exploration coin (explore if ``u[0] < epsilon``), ``u[1]`` the random
+    action ``min(floor(A u[1]), A - 1)``, ``u[2 + k]`` the tie-break key of action ``k``: the
+    greedy action is, among the actions of maximal value, the one of largest key (the first
+    such on equal keys, which has probability 0). A non-maximal action's key is lowered by 1,
+    below every maximal action's key in ``[0, 1)``, so the largest key is always a maximal
+    action's, and among those the keys are the uniforms themselves.
+    """
+    n_actions = len(values)
+    best = values[0]
+    for v in values[1:]:
+        best = np.maximum(best, v)
+    best_key = u[2] - (values[0] != best)
+    greedy = np.zeros(best.shape, dtype=np.int64)
+    for k in range(1, n_actions):
+        key = u[2 + k] - (values[k] != best)
+        better = key > best_key
+        greedy = better.astype(np.int64) if k == 1 else np.where(better, k, greedy)
+        if k + 1 < n_actions:
+            best_key = np.maximum(best_key, key)
+    random_action = np.minimum((u[1] * n_actions).astype(np.int64), n_actions - 1)
+    return np.where(u[0] < epsilon, random_action, greedy)
+
+
+# --- the public functions ----------------------------------------------------------------------
+
+
+def _check_table(q: Any, name: str = "q") -> np.ndarray:
+    """A float array of shape ``(..., S, A)`` with finite entries (returned as given)."""
+    if not isinstance(q, np.ndarray) or q.ndim < 2 or q.dtype.kind != "f" or 0 in q.shape[-2:]:
+        raise fail(name, "a float array of shape (..., S, A) with S, A >= 1", q)
+    if not np.isfinite(q).all():
+        raise ValueError(f"{name} must contain only finite numbers, got NaN or infinity")
     return q
 
 
-def _scalar_index(x: Any, size: int, what: str) -> int:
-    if isinstance(x, bool) or not isinstance(x, (int, np.integer)):
-        raise ValueError(f"{what} must be an integer, got {x!r}")
-    if not 0 <= x < size:
-        raise ValueError(f"{what} must lie in [0, {size}), got {x}")
-    return int(x)
+def _per_agent(value: Any, name: str, batch: tuple[int, ...], **bounds: Any) -> np.ndarray:
+    """A finite float array broadcastable to the batch shape, as an array of that shape."""
+    arr = as_array(value, name, **bounds)
+    try:
+        return np.broadcast_to(arr, batch)
+    except ValueError:
+        raise ValueError(
+            f"{name} must be broadcastable to the batch shape {batch}, got shape {arr.shape}"
+        ) from None
 
 
-def _check_index(x: Any, size: int, what: str, batch: tuple[int, ...]) -> np.ndarray:
-    x = np.asarray(x)
-    if x.dtype.kind not in "iu":
-        raise ValueError(f"{what} must be integers, got dtype {x.dtype}")
-    if x.shape != batch:
-        raise ValueError(f"{what} must have the batch shape {batch}, got {x.shape}")
-    if x.size and (x.min() < 0 or x.max() >= size):
-        raise ValueError(f"{what} must lie in [0, {size}), got {x}")
-    return x
-
-
-def _check_unit(x: Any, what: str) -> np.ndarray:
-    """``x`` as a float array, refused unless every entry lies in [0, 1] (NaN refused)."""
-    arr = np.asarray(x, dtype=float)
-    if arr.size and not (arr.min() >= 0.0 and arr.max() <= 1.0):  # NaN fails both
-        raise ValueError(f"{what} must lie in [0, 1], got {x}")
+def _indices(value: Any, name: str, size: int, batch: tuple[int, ...]) -> np.ndarray:
+    arr = as_index_array(value, name, size)
+    if arr.shape != batch:
+        raise ValueError(f"{name} must have the batch shape {batch}, got shape {arr.shape}")
     return arr
 
 
-def _batch(x: Any, dtype: Any, batch: tuple[int, ...]) -> np.ndarray:
-    """``x`` as a flat array of the batch's size (broadcast if it has another shape)."""
-    arr = np.asarray(x, dtype=dtype)
-    if arr.shape != batch:
-        arr = np.broadcast_to(arr, batch)
-    return arr.ravel()
-
-
-def _max_last(x: np.ndarray) -> np.ndarray:
-    """``x.max(axis=-1)``; two actions (CartPole) as one elementwise maximum, much faster."""
-    if x.shape[-1] == 2:
-        return np.maximum(x[..., 0], x[..., 1])
-    return x.max(axis=-1)
-
-
-def _argmax_last(x: np.ndarray) -> np.ndarray:
-    """``np.argmax(x, axis=-1)`` (the first index of the maximum); two columns compared."""
-    if x.shape[-1] == 2:
-        return (x[..., 1] > x[..., 0]).astype(np.int64)
-    return np.argmax(x, axis=-1)
+def _flags(value: Any, name: str, batch: tuple[int, ...]) -> np.ndarray:
+    arr = np.asarray(value) if not isinstance(value, str | bytes) else None
+    if arr is None or arr.dtype != np.bool_:
+        raise fail(name, f"booleans (True/False) of the batch shape {batch}", value)
+    try:
+        return np.broadcast_to(arr, batch)
+    except ValueError:
+        raise ValueError(
+            f"{name} must be broadcastable to the batch shape {batch}, got shape {arr.shape}"
+        ) from None
 
 
 def q_learning_update(
@@ -79,11 +128,10 @@ def q_learning_update(
     reward: Any,
     next_state: Any,
     terminated: Any,
+    *,
     alpha: Any,
     gamma: float,
-    *,
     out: np.ndarray | None = None,
-    validate: bool = True,
 ) -> np.ndarray:
     r"""One Q-learning step, the homework's equation (3) (Watkins 1989; Sutton & Barto 2018, §6.5).
 
@@ -99,25 +147,21 @@ def q_learning_update(
     Parameters
     ----------
     q
-        ``(..., S, A)`` float array of action values (one table per agent of the batch ``...``).
+        ``(..., S, A)`` float array of finite action values (one table per agent of the
+        batch ``...``).
     state, action, next_state
-        Integer indices of batch shape ``...``.
+        Integer indices of batch shape ``...`` (Python or numpy ints for one agent).
     reward
-        Rewards ``R``, batch shape ``...`` (or broadcastable to it).
+        Finite rewards ``R``, batch shape ``...`` (or broadcastable to it).
     terminated
-        Booleans, batch shape ``...``: whether ``S'`` ended the episode (no bootstrap).
+        Booleans, broadcastable to the batch shape: whether ``S'`` ended the episode.
     alpha
-        Step sizes in ``[0, 1]``, broadcastable to the batch shape.
+        Keyword-only. Step sizes in ``[0, 1]``, broadcastable to the batch shape.
     gamma
-        Discount factor in ``[0, 1]``.
+        Keyword-only. Discount factor in ``[0, 1]``.
     out
         Where to write the result; ``out=q`` updates in place (what a training loop does).
         By default a new array is returned and ``q`` is left untouched.
-    validate
-        ``False`` skips the checks of the indices and step sizes of a batch (not of the
-        table's shape), for a caller that guarantees them, e.g. the batched trainer, whose
-        states come from the discretizer and actions from :func:`epsilon_greedy`. An index
-        out of range then raises IndexError or updates the wrong entry.
 
     Returns
     -------
@@ -127,58 +171,38 @@ def q_learning_update(
     Raises
     ------
     ValueError
-        On a bad shape, an index out of range, or ``alpha`` or ``gamma`` outside ``[0, 1]``.
+        On a bad shape or type, an index out of range, NaN or infinity in ``q`` or
+        ``reward``, non-boolean ``terminated``, or ``alpha`` or ``gamma`` outside ``[0, 1]``,
+        naming the parameter.
     """
     q = _check_table(q)
     batch, (n_s, n_a) = q.shape[:-2], q.shape[-2:]
-    gamma = float(gamma)
-    if not 0.0 <= gamma <= 1.0:
-        raise ValueError(f"gamma must lie in [0, 1], got {gamma}")
-    if not batch and out is q:
-        # One agent updated in place: plain scalar arithmetic (the single-agent driver's hot
-        # path, the same equation as below without the array overhead).
-        s, a, s2 = (
-            _scalar_index(state, n_s, "state"),
-            _scalar_index(action, n_a, "action"),
-            _scalar_index(next_state, n_s, "next_state"),
-        )
-        al = float(alpha)
-        if not 0.0 <= al <= 1.0:
-            raise ValueError(f"alpha must lie in [0, 1], got {alpha}")
-        row = q[s2]
-        bootstrap = 0.0 if terminated else gamma * float(row.max())
-        q_sa = float(q[s, a])
-        q[s, a] = q_sa + al * (float(reward) + bootstrap - q_sa)
-        return q
-    alpha_arr = _check_unit(alpha, "alpha") if validate else np.asarray(alpha, dtype=float)
+    gamma = as_probability(gamma, "gamma")
+    state = _indices(state, "state", n_s, batch)
+    action = _indices(action, "action", n_a, batch)
+    next_state = _indices(next_state, "next_state", n_s, batch)
+    reward = _per_agent(reward, "reward", batch)
+    terminated = _flags(terminated, "terminated", batch)
+    alpha = _per_agent(alpha, "alpha", batch, low=0.0, high=1.0)
     if out is None:
         out = q.copy()
-    elif out.shape != q.shape or not out.flags.c_contiguous:
-        raise ValueError(
-            f"out must be a C-contiguous array of the shape of q {q.shape}, got {out.shape}"
-        )
+    elif not isinstance(out, np.ndarray) or out.shape != q.shape or not out.flags.c_contiguous:
+        raise fail("out", f"a C-contiguous array of the shape of q {q.shape}", out)
+    elif out.dtype != q.dtype:
+        raise fail("out", f"an array of q's dtype {q.dtype}", out)
     elif out is not q:
         out[...] = q
-    if validate:
-        state = _check_index(state, n_s, "state", batch)
-        action = _check_index(action, n_a, "action", batch)
-        next_state = _check_index(next_state, n_s, "next_state", batch)
-    s, a, s2 = (_batch(x, np.int64, batch) for x in (state, action, next_state))
-    r = _batch(reward, float, batch)
-    term = _batch(terminated, bool, batch)
-    al = _batch(alpha_arr, float, batch)
     # Flat (linear) indices into the tables: agent i's entry (s, a) is (i * S + s) * A + a.
-    flat_q = q.reshape(-1)  # a view when q is C-contiguous (else a copy; q is only read)
-    flat_out = out.reshape(-1)  # a view: out is C-contiguous
-    rows = np.arange(0, s.size * n_s, n_s)
-    sa = (rows + s) * n_a + a
-    next_row = (rows + s2) * n_a
-    best = flat_q[next_row]  # max_a Q(S', a), one action column at a time
-    for k in range(1, n_a):
-        np.maximum(best, flat_q[next_row + k], out=best)
-    q_sa = flat_q[sa]
-    target = r + np.where(term, 0.0, gamma * best)
-    flat_out[sa] = q_sa + al * (target - q_sa)
+    rows = np.arange(0, state.size * n_s, n_s).reshape(batch)
+    _q_update_kernel(
+        out.reshape(-1),  # a view: out is C-contiguous
+        ((rows + state) * n_a + action).ravel(),
+        ((rows + next_state) * n_a).ravel(),
+        n_a,
+        reward.ravel(),
+        np.where(terminated, 0.0, gamma).ravel(),
+        alpha.ravel(),
+    )
     return out
 
 
@@ -197,7 +221,7 @@ def epsilon_greedy(q_values: Any, epsilon: Any, rng: np.random.Generator) -> Any
     Parameters
     ----------
     q_values
-        ``(..., A)`` action values of the current state(s), e.g. ``Q[s]``.
+        ``(..., A)`` finite action values of the current state(s), e.g. ``Q[s]``.
     epsilon
         Exploration rate in ``[0, 1]``, broadcastable to the batch shape ``...``.
     rng
@@ -207,47 +231,50 @@ def epsilon_greedy(q_values: Any, epsilon: Any, rng: np.random.Generator) -> Any
     -------
     int or numpy.ndarray
         A Python ``int`` for a single ``(A,)`` row, else an integer array of batch shape.
+
+    Raises
+    ------
+    ValueError
+        If ``rng`` is not a Generator, ``q_values`` is empty or holds NaN or infinity, or
+        ``epsilon`` is not a number in ``[0, 1]``.
     """
     if not isinstance(rng, np.random.Generator):
-        raise ValueError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
-    q_values = np.asarray(q_values, dtype=float)
+        raise fail("rng", "a numpy.random.Generator", rng)
+    q_values = as_array(q_values, "q_values")
     if q_values.ndim < 1 or q_values.shape[-1] < 1:
-        raise ValueError(f"q_values must have shape (..., A) with A >= 1, got {q_values.shape}")
+        raise fail("q_values", "an array of shape (..., A) with A >= 1", q_values)
     batch, n_a = q_values.shape[:-1], q_values.shape[-1]
-    # Per agent: u[0] the exploration coin, u[1] the random action, u[2:] the tie-break keys.
+    epsilon = _per_agent(epsilon, "epsilon", batch, low=0.0, high=1.0)
     u = rng.random(batch + (n_a + 2,))
-    if not batch:
-        # One agent: the same rule in scalar arithmetic (the single-agent driver's hot path).
-        eps = float(epsilon)
-        if not 0.0 <= eps <= 1.0:
-            raise ValueError(f"epsilon must lie in [0, 1], got {epsilon}")
-        if u[0] < eps:
-            return min(int(u[1] * n_a), n_a - 1)
-        row = q_values.tolist()
-        best = max(row)
-        if best != best:
-            raise ValueError("q_values contains NaN")
-        ties = [i for i, v in enumerate(row) if v == best]
-        if len(ties) == 1:
-            return ties[0]
-        keys = u[2:]
-        return max(ties, key=lambda i: keys[i])
-    eps = _check_unit(epsilon, "epsilon")
-    best = _max_last(q_values)
-    if np.isnan(best).any():  # a NaN anywhere in a row makes its maximum NaN
-        raise ValueError("q_values contains NaN")
-    explore = u[..., 0] < eps
-    random_action = np.minimum((u[..., 1] * n_a).astype(np.int64), n_a - 1)
-    is_max = q_values == best[..., None]
-    greedy = _argmax_last(np.where(is_max, u[..., 2:], -1.0))
-    return np.where(explore, random_action, greedy)
+    values = [q_values[..., k] for k in range(n_a)]
+    action = _epsilon_greedy_kernel(values, epsilon, np.moveaxis(u, -1, 0))
+    return int(action) if action.ndim == 0 else action
 
 
 def greedy_actions(q_values: Any) -> Any:
     """The greedy action ``argmax_a Q(s, a)``, ties to the lowest index (evaluation, epsilon = 0).
 
     Deterministic, so an evaluation needs no random numbers. ``(..., A) -> (...)``.
+
+    Raises
+    ------
+    ValueError
+        If ``q_values`` is not a non-empty array of finite numbers (an argmax over NaN would
+        be meaningless).
     """
-    q_values = np.asarray(q_values, dtype=float)
-    action = _argmax_last(q_values)
+    q_values = as_array(q_values, "q_values")
+    if q_values.ndim < 1 or q_values.shape[-1] < 1:
+        raise fail("q_values", "an array of shape (..., A) with A >= 1", q_values)
+    action = _greedy_kernel(q_values)
     return int(action) if action.ndim == 0 else action
+
+
+def _greedy_kernel(q_values: np.ndarray) -> np.ndarray:
+    """``argmax`` over the last axis, ties to the lowest index (no checks; one column at a time)."""
+    best = q_values[..., 0].copy()
+    greedy = np.zeros(best.shape, dtype=np.int64)
+    for k in range(1, q_values.shape[-1]):
+        better = q_values[..., k] > best
+        greedy[better] = k
+        np.maximum(best, q_values[..., k], out=best)
+    return greedy
