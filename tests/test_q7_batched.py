@@ -275,7 +275,7 @@ def test_median_counts_unsolved_seeds_as_infinite():
             lambda: cb.evaluate_batched(
                 np.zeros((1, 48, 2)), cp.ours_config().discretizer(), [1, -2]
             ),
-            "non-negative integers",
+            r"seeds\[1\] must be an integer >= 0",
         ),
         (lambda: cb.evaluate_batched(np.zeros((1, 48, 2)), "disc", [1]), "CartPoleDiscretizer"),
         (lambda: cb.sensitivity(cp.ours_config(), [], [Constant(0.5)]), "non-empty"),
