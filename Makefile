@@ -121,7 +121,7 @@ check-reproducible: ## Build the report twice in two fresh clones and compare ev
 	bash tools/check_reproducible.sh
 
 bench: $(VENV_OK) ## Benchmarks: print speed ratios measured side by side, write build/bench.json
-	$(VPY) -m bellman.bench
+	$(VPY) benchmarks/bench.py
 
 clean: ## Remove build/ (keeps .venv); `rm -rf .venv` removes the environment too
 	rm -rf build

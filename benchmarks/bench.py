@@ -1,9 +1,11 @@
 """``make bench``: speed ratios measured side by side in one run, written to build/bench.json.
 
-Usage::
+Usage (from the repository's root, in the project's venv)::
 
-    python -m bellman.bench                 # every benchmark
-    python -m bellman.bench --only NAME     # one of them (repeatable); --list names them
+    python benchmarks/bench.py                 # every benchmark
+    python benchmarks/bench.py --only NAME     # one of them (repeatable); --list names them
+
+This file is not part of the installed package and nothing in ``src/`` imports it.
 
 A benchmark is one function registered with :func:`benchmark`; it returns a
 :class:`BenchResult` (measurements, in seconds or plain numbers, and ratios with their goals).
@@ -370,27 +372,51 @@ def bench_planning_at_scale(quick: bool) -> BenchResult:
 
 # --- CartPole: the batched Q-learning trainer ---------------------------------------------
 
-#: Agents of the CartPole benchmarks. A vector step costs a fixed ~40 us in gymnasium plus
-#: ~0.04 us per sub-environment, and the trainer adds a fixed ~100 us plus ~0.15 us per agent;
-#: below ~300 agents the fixed costs dominate and the speed-up over the scalar driver is
-#: ~10-20x, from ~500 on it passes 30x (measured on 2 shared cores; roughly, not a promise).
-BENCH_AGENTS = 500
-#: Training episodes per agent in the CartPole benchmarks (ours_config reaches 500-frame
-#: episodes within ~20); the batch waits for its slowest agent, so ~70 % of sub-env steps learn.
-BENCH_EPISODES = 30
+#: Sub-environments (slots) of the CartPole benchmarks, and the seeds that queue for them.
+BENCH_SLOTS = 500
+BENCH_SEEDS = 1000
+#: Training episodes per seed (ours_config reaches 500-frame episodes within ~20).
+BENCH_EPISODES = 20
 
 
-def _cartpole_bench_config(n_agents: int, n_episodes: int) -> Any:
+def _cartpole_bench_config(n_seeds: int, n_episodes: int) -> Any:
     from bellman.experiments.cartpole import ours_config
 
     return ours_config(
-        seeds=tuple(range(n_agents)), n_episodes=n_episodes, eval_episodes=0, name="bench"
+        seeds=tuple(range(n_seeds)), n_episodes=n_episodes, eval_episodes=0, name="bench"
     )
 
 
-def _batched_iterations(trained: list[Any]) -> int:
-    """Vector-env steps a batched run took: its last agent's frames plus autoreset steps."""
-    return max(int(t.frames.sum()) + len(t.frames) - 1 for t in trained)
+def _cartpole_sizes(quick: bool) -> tuple[int, int, int]:
+    """(slots, seeds, episodes per seed) of the CartPole benchmarks."""
+    return (100, 200, 15) if quick else (BENCH_SLOTS, BENCH_SEEDS, BENCH_EPISODES)
+
+
+def _sub_env_steps(cfg: Any, slots: int) -> tuple[int, int, list[Any]]:
+    """Vector steps and sub-environment steps of one batched run (counted, not timed)."""
+    import bellman.experiments.cartpole_batched as cb
+
+    counts = {"vector": 0, "sub": 0}
+    make = cb._make_vec_env
+
+    def counting(num_envs: int) -> Any:
+        env = make(num_envs)
+        step = env.step
+
+        def counted(action: Any) -> Any:
+            counts["vector"] += 1
+            counts["sub"] += num_envs
+            return step(action)
+
+        env.step = counted  # type: ignore[method-assign]
+        return env
+
+    cb._make_vec_env = counting
+    try:
+        trained = cb.train_batched(cfg, slots=slots)
+    finally:
+        cb._make_vec_env = make
+    return counts["vector"], counts["sub"], trained
 
 
 @benchmark("batched_over_scalar")
@@ -398,35 +424,40 @@ def bench_batched_over_scalar(quick: bool) -> BenchResult:
     """Env-steps (learned frames) per second: batched trainer over the scalar ``train``.
 
     The same configuration (``ours_config``, mirrored updates), ``BENCH_EPISODES`` episodes per
-    agent: the batched trainer with ``BENCH_AGENTS`` agents on one vector environment
-    against the scalar driver training ``n_scalar`` seeds one after the other, timed in turn.
-    A frame is one learned transition (the batched run's idle sub-environments, of agents
-    that finished, and its autoreset steps are not counted).
+    seed: the batched trainer with ``BENCH_SEEDS`` seeds queueing for ``BENCH_SLOTS`` slots of
+    one vector environment against the scalar driver training ``n_scalar`` seeds one after
+    the other, timed in turn. A frame is one learned transition. Both give the same agent per
+    seed, bit for bit (checked here on the scalar seeds, and in tests/test_q7_batched.py).
     """
     from bellman.experiments.cartpole import train
     from bellman.experiments.cartpole_batched import train_batched
 
-    n_agents, n_episodes = (100, 20) if quick else (BENCH_AGENTS, BENCH_EPISODES)
+    slots, n_seeds, n_episodes = _cartpole_sizes(quick)
     n_scalar = 2
-    cfg = _cartpole_bench_config(n_agents, n_episodes)
+    cfg = _cartpole_bench_config(n_seeds, n_episodes)
     frames: dict[str, int] = {}
-    iterations: list[int] = []
+    same: list[bool] = []
 
     def batched() -> None:
-        trained = train_batched(cfg)
+        trained = train_batched(cfg, slots=slots)
         frames["batched"] = sum(int(t.frames.sum()) for t in trained)
-        iterations[:] = [_batched_iterations(trained)]
+        same[:] = [all(np.array_equal(trained[s].q, train(cfg, s).q) for s in range(n_scalar))]
 
     def scalar() -> None:
         frames["scalar"] = sum(int(train(cfg, s).frames.sum()) for s in range(n_scalar))
 
-    times = interleaved({"batched": batched, "scalar": scalar}, repeats=2 if quick else 3)
+    times = interleaved(
+        {"batched": lambda: train_batched(cfg, slots=slots), "scalar": scalar},
+        repeats=2 if quick else 3,
+    )
+    batched()  # untimed: the frame count and the identity check
     tb, ts = median(times["batched"]), median(times["scalar"])
     speed_b, speed_s = frames["batched"] / tb, frames["scalar"] / ts
     res = BenchResult()
     res.measurements["cartpole"] = {
-        "agents": n_agents,
-        "episodes_per_agent": n_episodes,
+        "slots": slots,
+        "seeds": n_seeds,
+        "episodes_per_seed": n_episodes,
         "scalar_seeds": n_scalar,
         "batched_seconds": tb,
         "scalar_seconds": ts,
@@ -434,14 +465,14 @@ def bench_batched_over_scalar(quick: bool) -> BenchResult:
         "scalar_frames": frames["scalar"],
         "batched_frames_per_second": speed_b,
         "scalar_frames_per_second": speed_s,
-        "batched_vector_steps": iterations[0],
-        "batched_utilization": frames["batched"] / (iterations[0] * n_agents),
+        "scalar_seeds_identical_to_batched": same[0],
         "repeats": len(times["batched"]),
     }
     res.ratios["batched_over_scalar"] = Ratio(
         speed_b / speed_s,
         30.0,
-        meaning=f"learned frames per second, batched ({n_agents} agents) / scalar train",
+        meaning=f"learned frames per second, batched ({n_seeds} seeds in {slots} slots) / "
+        "scalar train",
     )
     return res
 
@@ -450,51 +481,55 @@ def bench_batched_over_scalar(quick: bool) -> BenchResult:
 def bench_batched_over_raw_vec(quick: bool) -> BenchResult:
     """The batched trainer against the raw vector environment stepping random actions.
 
-    The limit: ``gymnasium.make_vec("CartPole-v1", num_envs=N)`` with the same ``N`` stepped
-    with uniformly random actions (``Generator.integers``) for as many steps as the batched run
-    took, nothing else. ``raw_over_batched`` compares sub-environment steps per second of the
-    raw loop with learned frames per second of the trainer (so the trainer's idle
-    sub-environments count against it); ``raw_over_batched_per_step`` compares the time per
-    vector step, the trainer's overhead alone.
+    The limit: ``gymnasium.make_vec("CartPole-v1", num_envs=N)`` with ``N`` the trainer's
+    slots, stepped with uniformly random actions (``Generator.integers``) for as many vector
+    steps as the trainer's learned frames fill, nothing else. ``raw_over_batched`` compares
+    sub-environment steps per second of the raw loop with learned frames per second of the
+    trainer (so any idle sub-environment of the trainer counts against it);
+    ``raw_over_batched_per_step`` compares the time per sub-environment step, the trainer's
+    overhead alone. ``utilization`` is the share of the trainer's sub-environment steps that
+    are learned from (counted in an untimed run).
     """
     import gymnasium as gym
 
     from bellman.experiments.cartpole_batched import train_batched
 
-    n_agents, n_episodes = (100, 20) if quick else (BENCH_AGENTS, BENCH_EPISODES)
-    cfg = _cartpole_bench_config(n_agents, n_episodes)
-    trained = train_batched(cfg)
-    n_steps = _batched_iterations(trained)
+    slots, n_seeds, n_episodes = _cartpole_sizes(quick)
+    cfg = _cartpole_bench_config(n_seeds, n_episodes)
+    vector_steps, sub_steps, trained = _sub_env_steps(cfg, slots)
     n_frames = sum(int(t.frames.sum()) for t in trained)
+    n_raw = n_frames // slots
 
     def raw() -> None:
-        env = gym.make_vec(
-            "CartPole-v1", num_envs=n_agents, vectorization_mode="vector_entry_point"
-        )
+        env = gym.make_vec("CartPole-v1", num_envs=slots, vectorization_mode="vector_entry_point")
         rng = np.random.default_rng(0)
         env.reset(seed=0)
-        for _ in range(n_steps):
-            env.step(rng.integers(0, 2, size=n_agents))
+        for _ in range(n_raw):
+            env.step(rng.integers(0, 2, size=slots))
         env.close()
 
     times = interleaved(
-        {"batched": lambda: train_batched(cfg), "raw": raw}, repeats=2 if quick else 3
+        {"batched": lambda: train_batched(cfg, slots=slots), "raw": raw},
+        repeats=2 if quick else 3,
     )
     tb, tr = median(times["batched"]), median(times["raw"])
-    speed_b, speed_raw = n_frames / tb, n_steps * n_agents / tr
+    speed_b, speed_raw = n_frames / tb, n_raw * slots / tr
     res = BenchResult()
     res.measurements["cartpole"] = {
-        "agents": n_agents,
-        "episodes_per_agent": n_episodes,
-        "vector_steps": n_steps,
+        "slots": slots,
+        "seeds": n_seeds,
+        "episodes_per_seed": n_episodes,
+        "batched_vector_steps": vector_steps,
+        "batched_sub_env_steps": sub_steps,
         "batched_frames": n_frames,
-        "batched_utilization": n_frames / (n_steps * n_agents),
+        "utilization": n_frames / sub_steps,
+        "raw_vector_steps": n_raw,
         "batched_seconds": tb,
         "raw_seconds": tr,
         "batched_frames_per_second": speed_b,
         "raw_steps_per_second": speed_raw,
-        "batched_microseconds_per_vector_step": tb / n_steps * 1e6,
-        "raw_microseconds_per_vector_step": tr / n_steps * 1e6,
+        "batched_microseconds_per_sub_env_step": tb / sub_steps * 1e6,
+        "raw_microseconds_per_sub_env_step": tr / (n_raw * slots) * 1e6,
         "repeats": len(times["batched"]),
     }
     res.ratios["raw_over_batched"] = Ratio(
@@ -504,9 +539,9 @@ def bench_batched_over_raw_vec(quick: bool) -> BenchResult:
         meaning="raw vector-env steps per second / batched trainer's learned frames per second",
     )
     res.ratios["raw_over_batched_per_step"] = Ratio(
-        tb / tr,
+        (tb / sub_steps) / (tr / (n_raw * slots)),
         None,
-        meaning="reference: time per vector step, batched trainer / raw random stepping",
+        meaning="reference: time per sub-environment step, batched trainer / raw random stepping",
     )
     return res
 
@@ -554,7 +589,7 @@ def _table(results: dict[str, BenchResult]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     """Run the benchmarks, print the table, write ``build/bench.json`` atomically."""
-    parser = argparse.ArgumentParser(prog="python -m bellman.bench", description=__doc__)
+    parser = argparse.ArgumentParser(prog="python benchmarks/bench.py", description=__doc__)
     parser.add_argument("--only", action="append", choices=list(BENCHMARKS), help="run only")
     parser.add_argument("--quick", action="store_true", help="smaller sizes, fewer repeats")
     parser.add_argument("--list", action="store_true", help="list the benchmarks and exit")
