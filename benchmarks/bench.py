@@ -372,9 +372,15 @@ def bench_planning_at_scale(quick: bool) -> BenchResult:
 
 # --- CartPole: the batched Q-learning trainer ---------------------------------------------
 
-#: Sub-environments (slots) of the CartPole benchmarks, and the seeds that queue for them.
-BENCH_SLOTS = 500
-BENCH_SEEDS = 1000
+#: Sub-environments (slots) of the CartPole benchmarks, and the seeds that queue for them: a
+#: study of many seeds, the case the queue is for. Once the queue is empty the batch winds
+#: down over the last seeds' runs (about one seed's length, ~4,400 vector steps here, at
+#: shrinking sizes), so the share of that tail falls with the number of seeds per slot. Per
+#: vector step numpy's fixed cost per call is shared by more sub-environments at 1000 slots
+#: than at 500 (measured on 2 shared cores: ~2.5x vs ~2.7x raw_over_batched, ~33x vs ~25x
+#: batched_over_scalar); the trainer's default is up to MAX_SLOTS = 1024.
+BENCH_SLOTS = 1000
+BENCH_SEEDS = 3000
 #: Training episodes per seed (ours_config reaches 500-frame episodes within ~20).
 BENCH_EPISODES = 20
 
@@ -389,7 +395,7 @@ def _cartpole_bench_config(n_seeds: int, n_episodes: int) -> Any:
 
 def _cartpole_sizes(quick: bool) -> tuple[int, int, int]:
     """(slots, seeds, episodes per seed) of the CartPole benchmarks."""
-    return (100, 200, 15) if quick else (BENCH_SLOTS, BENCH_SEEDS, BENCH_EPISODES)
+    return (100, 400, 15) if quick else (BENCH_SLOTS, BENCH_SEEDS, BENCH_EPISODES)
 
 
 def _sub_env_steps(cfg: Any, slots: int) -> tuple[int, int, list[Any]]:
@@ -449,6 +455,7 @@ def bench_batched_over_scalar(quick: bool) -> BenchResult:
     times = interleaved(
         {"batched": lambda: train_batched(cfg, slots=slots), "scalar": scalar},
         repeats=2 if quick else 3,
+        warmup=0,  # runs of seconds each; the imports are done by the first one
     )
     batched()  # untimed: the frame count and the identity check
     tb, ts = median(times["batched"]), median(times["scalar"])
@@ -511,6 +518,7 @@ def bench_batched_over_raw_vec(quick: bool) -> BenchResult:
     times = interleaved(
         {"batched": lambda: train_batched(cfg, slots=slots), "raw": raw},
         repeats=2 if quick else 3,
+        warmup=0,  # the untimed counting run above warmed both up
     )
     tb, tr = median(times["batched"]), median(times["raw"])
     speed_b, speed_raw = n_frames / tb, n_raw * slots / tr

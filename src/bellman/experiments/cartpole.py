@@ -349,18 +349,13 @@ UNIFORM_BLOCK = 256
 
 def _scalar_epsilon_greedy(row: list[float], epsilon: float, u: list[float]) -> int:
     """The core epsilon-greedy rule for one agent (``u`` = its ``A + 2`` uniforms)."""
-    n = len(row)
     if u[0] < epsilon:
-        return min(int(u[1] * n), n - 1)
-    best = row[0]
-    for v in row[1:]:
-        if v > best:
-            best = v
-    greedy, best_key = 0, (u[2] if row[0] == best else -1.0)
-    for k in range(1, n):
-        key = u[2 + k] if row[k] == best else -1.0
-        if key > best_key:
-            greedy, best_key = k, key
+        return int(u[1] * len(row))
+    greedy, best, best_key = 0, row[0], u[2]
+    for k in range(1, len(row)):
+        v, key = row[k], u[2 + k]
+        if v > best or (v == best and key > best_key):
+            greedy, best, best_key = k, v, key
     return greedy
 
 

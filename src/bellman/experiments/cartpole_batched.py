@@ -187,10 +187,11 @@ def train_batched(
     records = [_SolvedWindow() for _ in range(n)]  # each agent's frames and stopping rule
     # Flat offsets: Q(s, a) of agent i is flat_q[i * S * A + s * A + a].
     table_size = n_states * n_actions
-    if config.mirror:  # flat index of Q(s, 0) of any agent -> that of Q(mirror(s), 0)
-        mirror_of = np.zeros(table_size, dtype=np.int64)
-        mirror_of[::n_actions] = disc.mirror_table() * n_actions
-        mirror_row = (np.arange(n + 1)[:, None] * table_size + mirror_of).reshape(-1)
+    if config.mirror:  # flat index of Q(s, a) of any agent -> that of Q(mirror(s), A - 1 - a)
+        mirror_of = disc.mirror_table()[:, None] * n_actions + np.arange(n_actions)[::-1]
+        mirror_sa = (np.arange(n + 1)[:, None] * table_size + mirror_of.reshape(-1)).reshape(-1)
+        # mirror_row[j] = mirror_sa[j + A - 1]: Q(s, 0) -> Q(mirror(s), 0)
+        mirror_row = mirror_sa[n_actions - 1 :]
     # Each agent's episode starts (its gymnasium generator's uniforms, as in the scalar
     # reset) and the offsets of their observed states, drawn when the agent takes a slot.
     starts: dict[int, np.ndarray] = {}
@@ -204,7 +205,7 @@ def train_batched(
     slot_agent = [n] * n_slots  # n: idle
     base = np.full(n_slots, n * table_size, dtype=np.int64)  # flat offset of the slot's table
     row = np.zeros(n_slots, dtype=np.int64)  # flat index of Q(S, 0) of the slot's state
-    steps = np.zeros(n_slots, dtype=np.int64)  # frames of the current episode
+    began = np.zeros(n_slots, dtype=np.int64)  # step at which the current episode began
     slot_alpha = np.zeros(n_slots)
     slot_eps = np.zeros(n_slots)
     # Exploration uniforms: ring[i, t % B] holds slot i's A + 2 uniforms for step t. Every
@@ -219,14 +220,14 @@ def train_batched(
             if k != n:  # an idle slot keeps stale uniforms (its steps are not learned)
                 rngs[k].random(out=ring[i])
 
-    def begin(i: int, k: int) -> None:
-        """Slot i starts agent k's next episode."""
+    def begin(i: int, k: int, when: int) -> None:
+        """Slot i starts agent k's next episode at step ``when``."""
         e = len(records[k].frames)
         inner.state[:, i] = starts[k][e]
         inner.steps[i] = 0
         inner.prev_done[i] = False
         row[i] = base[i] + start_offsets[k][e]
-        steps[i] = 0
+        began[i] = when
         slot_alpha[i] = alpha_rows[k][e]
         slot_eps[i] = eps_list[e]
 
@@ -247,7 +248,7 @@ def train_batched(
         r = when % block
         if r:  # the rest of this block now; the whole next block at its start
             rngs[k].random(out=ring[i, r:])
-        begin(i, k)
+        begin(i, k, when)
         return True
 
     busy = sum(load(i, 0) for i in range(n_slots))
@@ -264,18 +265,18 @@ def train_batched(
         next_row = base + disc._batch_states(obs, n_actions)
         # Bootstrap unless the pole fell or the cart left: truncation at 500 is not an end.
         discount = np.where(terminated, 0.0, gamma)
-        _q_update_kernel(flat_q, row + action, next_row, n_actions, reward, discount, slot_alpha)
+        sa = row + action
+        _q_update_kernel(flat_q, sa, next_row, n_actions, reward, discount, slot_alpha)
         if config.mirror:  # the reflected transition, equally valid (odd dynamics)
             _q_update_kernel(
                 flat_q,
-                mirror_row[row] + (n_actions - 1 - action),
+                mirror_sa[sa],
                 mirror_row[next_row],
                 n_actions,
                 reward,
                 discount,
                 slot_alpha,
             )
-        steps += 1
         row = next_row
         t += 1
         ended = terminated | truncated
@@ -285,16 +286,16 @@ def train_batched(
             k = slot_agent[i]
             if k == n:
                 continue  # an idle slot: gymnasium's own autoreset takes it on
-            solved = records[k].add(int(steps[i]))
+            solved = records[k].add(t - int(began[i]))
             if progress is not None:
                 progress.update(1)
             if len(records[k].frames) >= n_episodes or (config.stop_when_solved and solved):
                 del starts[k], start_offsets[k], rngs[k]
                 busy -= not load(i, t)
             else:
-                begin(i, k)
-        if not queue and busy and 2 * busy <= len(slot_agent) and len(slot_agent) > 1:
-            # Half the slots idle and nobody waiting: the busy ones move to a smaller env.
+                begin(i, k, t)
+        if not queue and busy and 8 * busy <= 7 * len(slot_agent) and len(slot_agent) > 1:
+            # An eighth of the slots idle, nobody waiting: the busy ones move to a smaller env.
             keep = np.array([i for i, k in enumerate(slot_agent) if k != n])
             small = _make_vec_env(len(keep))
             small.reset(seed=0)
@@ -305,7 +306,7 @@ def train_batched(
             env.close()
             env, inner = small, small_inner
             slot_agent = [slot_agent[i] for i in keep.tolist()]
-            base, row, steps = base[keep], row[keep], steps[keep]
+            base, row, began = base[keep], row[keep], began[keep]
             slot_alpha, slot_eps = slot_alpha[keep], slot_eps[keep]
             ring = ring[keep]
     env.close()

@@ -57,25 +57,30 @@ def _epsilon_greedy_kernel(values: Sequence[np.ndarray], epsilon: Any, u: Any) -
     """Epsilon-greedy actions from the action columns ``values[k] = Q(s, k)`` and uniforms ``u``.
 
     ``u[0]`` is the exploration coin (explore if ``u[0] < epsilon``), ``u[1]`` the random
-    action ``min(floor(A u[1]), A - 1)``, ``u[2 + k]`` the tie-break key of action ``k``: the
-    greedy action is, among the actions of maximal value, the one of largest key (the first
-    such on equal keys, which has probability 0). A non-maximal action's key is lowered by 1,
-    below every maximal action's key in ``[0, 1)``, so the largest key is always a maximal
-    action's, and among those the keys are the uniforms themselves.
+    action ``floor(A u[1])``, ``u[2 + k]`` the tie-break key of action ``k``: the greedy action
+    is, among the actions of maximal value, the one of largest key (the first such on equal
+    keys, which has probability 0), i.e. the lexicographic maximum of ``(Q(s, k), u[2 + k])``,
+    found by one pass over the actions.
+
+    ``floor(A u)`` is at most ``A - 1`` for every double ``u < 1``: the largest,
+    ``1 - 2**-53``, gives ``A - A 2**-53``, which rounds to a double below ``A`` (exactly
+    representable if ``A`` is a power of 2, else more than half a spacing below ``A``).
     """
     n_actions = len(values)
-    best = values[0]
-    for v in values[1:]:
-        best = np.maximum(best, v)
-    best_key = u[2] - (values[0] != best)
-    greedy = np.zeros(best.shape, dtype=np.int64)
+    best, best_key = values[0], u[2]
+    greedy: Any = 0
     for k in range(1, n_actions):
-        key = u[2 + k] - (values[k] != best)
-        better = key > best_key
-        greedy = better.astype(np.int64) if k == 1 else np.where(better, k, greedy)
+        v, key = values[k], u[2 + k]
+        better = (v > best) | ((v == best) & (key > best_key))
+        if k == 1:
+            greedy = better.astype(np.int64)
+        else:
+            greedy = np.where(better, k, greedy)
         if k + 1 < n_actions:
-            best_key = np.maximum(best_key, key)
-    random_action = np.minimum((u[1] * n_actions).astype(np.int64), n_actions - 1)
+            best, best_key = np.where(better, v, best), np.where(better, key, best_key)
+    if n_actions == 1:
+        greedy = np.zeros(np.shape(best), dtype=np.int64)
+    random_action = (u[1] * n_actions).astype(np.int64)
     return np.where(u[0] < epsilon, random_action, greedy)
 
 
