@@ -69,11 +69,11 @@ def test_batch_matches_one_at_a_time():
 @pytest.mark.parametrize(
     "kwargs, match",
     [
-        (dict(bins=(1, 1, 0, 6)), "bins for pole_angle must be a positive integer"),
-        (dict(bins=(1, 1, 6)), "sequence of 4"),
-        (dict(bins=(1, 1, 2.5, 6)), "positive integer"),
+        (dict(bins=(1, 1, 0, 6)), r"bins\[2\] must be an integer >= 1"),
+        (dict(bins=(1, 1, 6)), "bins must be a sequence of 4 integers"),
+        (dict(bins=(1, 1, 2.5, 6)), r"bins\[2\] must be an integer"),
         (dict(low=(0, 0, 0.2, -1)), "pole_angle has 6 bins.*low < high"),
-        (dict(high=(0, 0, 0.2, math.inf)), "pole_angular_velocity.*finite"),
+        (dict(high=(0, 0, 0.2, math.inf)), r"high\[3\] must be a finite number"),
     ],
 )
 def test_bad_configuration_is_refused(kwargs, match):

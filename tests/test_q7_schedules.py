@@ -54,9 +54,9 @@ def test_round_trip_and_errors():
     ):
         assert from_dict(s.to_dict()) == s
         assert isinstance(s.describe(), str)
-    with pytest.raises(ValueError, match="unknown schedule kind"):
+    with pytest.raises(ValueError, match="kind must be one of"):
         from_dict({"kind": "cosine"})
-    with pytest.raises(ValueError, match="lie in"):
+    with pytest.raises(ValueError, match=r"value must be a finite number in \[0, 1\]"):
         Constant(1.5)
     with pytest.raises(ValueError, match="rate"):
         ExponentialDecay(1.0, 0.0)

@@ -26,17 +26,21 @@ from __future__ import annotations
 
 import bisect
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+
+from bellman.validation import as_array, as_float_sequence, as_index_array, as_int_sequence, fail
 
 #: The four observation variables of CartPole-v1, in the order of the observation vector.
 VARIABLES = ("cart_position", "cart_velocity", "pole_angle", "pole_angular_velocity")
 #: Where CartPole-v1 terminates an episode: abs(x) > 2.4 or abs(theta) > 12 degrees.
 X_THRESHOLD = 2.4
 THETA_THRESHOLD = 12 * 2 * math.pi / 360
+#: Most states a discretizer may have: a Q-table of 2**24 states and 2 actions is 256 MB, and
+#: state indices stay exact in the float64 sums of the batched path (exact below 2**53).
+MAX_STATES = 2**24
 
 
 def _float32_at_or_above(edges: np.ndarray) -> np.ndarray:
@@ -57,6 +61,14 @@ def _float32_at_or_above(edges: np.ndarray) -> np.ndarray:
     return out
 
 
+def _observations(obs: Any) -> np.ndarray:
+    """Observations as a float array of shape ``(..., 4)``; infinities allowed, NaN refused."""
+    arr = as_array(obs, "obs", finite=False)
+    if arr.ndim < 1 or arr.shape[-1] != len(VARIABLES):
+        raise ValueError(f"obs must have shape (..., {len(VARIABLES)}), got shape {arr.shape}")
+    return arr
+
+
 @dataclass(frozen=True)
 class CartPoleDiscretizer:
     """Uniform bins on chosen CartPole variables; ``discretizer(obs)`` gives state indices.
@@ -73,8 +85,9 @@ class CartPoleDiscretizer:
     Raises
     ------
     ValueError
-        On a bad configuration (wrong length, a non-positive or non-integer bin count, bounds
-        that are not finite or not increasing), naming the variable.
+        On a bad configuration (wrong length, a non-positive or non-integer bin count, more
+        than ``MAX_STATES`` states, bounds that are not finite or not increasing), naming the
+        parameter or the variable.
 
     Examples
     --------
@@ -92,25 +105,24 @@ class CartPoleDiscretizer:
 
     def __post_init__(self) -> None:
         n = len(VARIABLES)
-        for name in ("bins", "low", "high"):
-            value = getattr(self, name)
-            if not isinstance(value, Sequence) or len(value) != n:
-                raise ValueError(
-                    f"{name} must be a sequence of {n} values (one per variable "
-                    f"{VARIABLES}), got {value!r}"
-                )
-        bins = []
-        for var, b in zip(VARIABLES, self.bins, strict=True):
-            if isinstance(b, bool) or not isinstance(b, (int, np.integer)) or b < 1:
-                raise ValueError(f"bins for {var} must be a positive integer, got {b!r}")
-            bins.append(int(b))
-        low, high = [float(x) for x in self.low], [float(x) for x in self.high]
+        bins = list(as_int_sequence(self.bins, "bins", minimum=1, length=n))
+        low = as_float_sequence(self.low, "low")
+        high = as_float_sequence(self.high, "high")
+        for name, value in (("low", low), ("high", high)):
+            if len(value) != n:
+                raise fail(name, f"a sequence of {n} numbers (one per variable {VARIABLES})", value)
         for var, b, lo, hi in zip(VARIABLES, bins, low, high, strict=True):
-            if b > 1 and not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+            if b > 1 and not lo < hi:
                 raise ValueError(
-                    f"{var} has {b} bins, so its bounds must be finite with "
-                    f"low < high, got low={lo!r}, high={hi!r}"
+                    f"{var} has {b} bins, so its bounds must have low < high, got low={lo!r}, "
+                    f"high={hi!r}"
                 )
+        n_states = math.prod(bins)
+        if n_states > MAX_STATES:
+            raise ValueError(
+                f"bins must give at most {MAX_STATES} states (the product of the bin counts), "
+                f"got {' x '.join(map(str, bins))} = {n_states}"
+            )
         object.__setattr__(self, "bins", tuple(bins))
         object.__setattr__(self, "low", tuple(low))
         object.__setattr__(self, "high", tuple(high))
@@ -166,31 +178,35 @@ class CartPoleDiscretizer:
         ValueError
             If the last axis is not of length 4 or an observation contains NaN.
         """
-        obs = np.asarray(obs, dtype=float)
-        if obs.ndim < 1 or obs.shape[-1] != len(VARIABLES):
-            raise ValueError(f"observations must have shape (..., 4), got {obs.shape}")
-        if np.isnan(obs).any():
-            raise ValueError(f"observation contains NaN: {obs}")
+        obs = _observations(obs)
         return np.count_nonzero(obs[..., :, None] >= self._edge_table, axis=-1)  # type: ignore[attr-defined]
 
     def __call__(self, obs: Any) -> Any:
-        """State index (``int`` for one observation, an array for a batch ``(..., 4)``)."""
-        obs = np.asarray(obs, dtype=float)
-        if obs.shape == (len(VARIABLES),):
-            # One observation (the single-agent driver's hot path): the same count of edges
-            # below the value, by bisection in plain Python.
-            values = obs.tolist()
-            if any(v != v for v in values):
-                raise ValueError(f"observation contains NaN: {obs}")
-            state = 0
-            for i, edges, stride in self._scalar_plan:  # type: ignore[attr-defined]
-                state += bisect.bisect_right(edges, values[i]) * stride
-            return state
-        if obs.ndim == 2 and obs.shape[1] == len(VARIABLES):
-            if np.isnan(obs).any():
-                raise ValueError(f"observation contains NaN: {obs}")
-            return self._batch_states(obs)
-        return self.bin_indices(obs) @ self._strides  # type: ignore[attr-defined]
+        """State index (``int`` for one observation, an array for a batch ``(..., 4)``).
+
+        Raises
+        ------
+        ValueError
+            If ``obs`` is not numbers of shape ``(..., 4)`` or contains NaN (infinities fall
+            in the end bins).
+        """
+        if isinstance(obs, np.ndarray) and obs.shape == (len(VARIABLES),) and obs.dtype.kind == "f":
+            values = obs.tolist()  # one gymnasium observation (the single-agent driver's path)
+        else:
+            arr = _observations(obs)
+            if arr.ndim == 2:
+                return self._batch_states(arr)
+            if arr.ndim > 2:
+                return self.bin_indices(arr) @ self._strides  # type: ignore[attr-defined]
+            values = arr.tolist()
+        if any(v != v for v in values):
+            raise ValueError(f"obs must not contain NaN, got {values}")
+        # One observation: the count of edges at or below each value, by bisection in plain
+        # Python (the count the batch path takes by comparisons).
+        state = 0
+        for i, edges, stride in self._scalar_plan:  # type: ignore[attr-defined]
+            state += bisect.bisect_right(edges, values[i]) * stride
+        return state
 
     def _batch_states(self, obs: np.ndarray, scale: int = 1) -> np.ndarray:
         """``scale`` times the states of a batch ``(n, 4)`` of observations, no checks.
@@ -239,7 +255,7 @@ class CartPoleDiscretizer:
                 f"the grid is not symmetric about 0 (low={self.low}, "
                 f"high={self.high}), so states have no mirror image"
             )
-        idx = np.unravel_index(np.asarray(state), self.bins)
+        idx = np.unravel_index(as_index_array(state, "state", self.n_states), self.bins)
         flipped = tuple(n - 1 - j for n, j in zip(self.bins, idx, strict=True))
         out = np.ravel_multi_index(flipped, self.bins)
         return int(out) if np.ndim(out) == 0 else out

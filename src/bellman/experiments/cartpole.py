@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Any
 
 import gymnasium as gym
@@ -29,7 +30,15 @@ from tqdm.auto import tqdm
 from bellman.envs.cartpole import THETA_THRESHOLD, X_THRESHOLD, CartPoleDiscretizer
 from bellman.learning.q_learning import greedy_actions
 from bellman.learning.schedules import Constant, LogarithmicDecay, Schedule
-from bellman.validation import as_array, as_float, as_int, as_int_sequence, fail
+from bellman.validation import (
+    as_array,
+    as_bool,
+    as_float,
+    as_int,
+    as_int_sequence,
+    as_probability,
+    fail,
+)
 
 ENV_ID = "CartPole-v1"
 #: Second word of the agent's seed, so the agent's and the environment's streams differ.
@@ -75,40 +84,42 @@ class CartPoleConfig:
     """Label of this configuration in tables and figures."""
 
     def __post_init__(self) -> None:
-        for what in ("n_episodes",):
-            v = getattr(self, what)
-            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-                raise ValueError(f"{what} must be a positive integer, got {v!r}")
-        if (
-            isinstance(self.eval_episodes, bool)
-            or not isinstance(self.eval_episodes, int)
-            or (self.eval_episodes < 0)
-        ):
-            raise ValueError(
-                f"eval_episodes must be a non-negative integer, got {self.eval_episodes!r}"
-            )
-        if not 0.0 <= float(self.gamma) <= 1.0:
-            raise ValueError(f"gamma must lie in [0, 1], got {self.gamma}")
-        if not (isinstance(self.alpha, Schedule) and isinstance(self.epsilon, Schedule)):
-            raise ValueError(
-                "alpha and epsilon must be Schedule objects (bellman.learning."
-                f"schedules), got {type(self.alpha).__name__} and "
-                f"{type(self.epsilon).__name__}"
-            )
-        if not math.isfinite(float(self.q_init)):
-            raise ValueError(f"q_init must be finite, got {self.q_init}")
-        if not self.seeds or len(set(self.seeds)) != len(self.seeds):
-            raise ValueError(
-                f"seeds must be a non-empty sequence of distinct ints, got {self.seeds}"
-            )
-        bad = [s for s in self.seeds if not (0 <= int(s) < self.eval_seed_base)]
+        """Check every field (naming it) and store it in its canonical type.
+
+        Raises
+        ------
+        ValueError
+            On a bad field: ints (Python or numpy, never bool or float) for the counts and
+            seeds, numbers in [0, 1] for gamma, a finite number for q_init, True/False for the
+            flags, Schedule objects for alpha and epsilon, bins and bounds as the
+            discretizer takes them, distinct seeds in ``[0, eval_seed_base)``, and a grid
+            symmetric about 0 for ``mirror=True``.
+        """
+        put = partial(object.__setattr__, self)
+        put("n_episodes", as_int(self.n_episodes, "n_episodes", minimum=1))
+        put("eval_episodes", as_int(self.eval_episodes, "eval_episodes", minimum=0))
+        put("eval_seed_base", as_int(self.eval_seed_base, "eval_seed_base", minimum=1))
+        put("gamma", as_probability(self.gamma, "gamma"))
+        for name in ("alpha", "epsilon"):
+            if not isinstance(getattr(self, name), Schedule):
+                raise fail(name, "a Schedule (bellman.learning.schedules)", getattr(self, name))
+        put("q_init", as_float(self.q_init, "q_init"))
+        put("mirror", as_bool(self.mirror, "mirror"))
+        put("stop_when_solved", as_bool(self.stop_when_solved, "stop_when_solved"))
+        if not isinstance(self.name, str):
+            raise fail("name", "a string", self.name)
+        seeds = as_int_sequence(self.seeds, "seeds", minimum=0, unique=True)
+        bad = [s for s in seeds if s >= self.eval_seed_base]
         if bad:
             raise ValueError(
-                f"training seeds must lie in [0, eval_seed_base = "
-                f"{self.eval_seed_base}) so that evaluation seeds are never used "
-                f"in training, got {bad}"
+                f"seeds must lie in [0, eval_seed_base = {self.eval_seed_base}) so that "
+                f"evaluation seeds are never used in training, got {bad[:5]}"
             )
-        disc = self.discretizer()  # validates bins and bounds
+        put("seeds", seeds)
+        disc = CartPoleDiscretizer(self.bins, self.low, self.high)  # checks bins and bounds
+        put("bins", disc.bins)
+        put("low", disc.low)
+        put("high", disc.high)
         if self.mirror and not disc.is_symmetric:
             raise ValueError(
                 "mirror=True needs bounds centred on 0 for every binned variable, "
@@ -253,9 +264,15 @@ def solve_quantile(values: Sequence[int | None], q: float) -> float | None:
     unsolved seed. The median of ``[100, 110, 130, None]`` is ``120.0``; of
     ``[100, None, None]`` it is ``None``.
     """
-    xs = sorted(math.inf if v is None else float(v) for v in values)
-    if not xs:
-        raise ValueError("solve_quantile needs at least one value")
+    q = as_probability(q, "q")
+    if isinstance(values, str | bytes) or not isinstance(values, Sequence | np.ndarray):
+        raise fail("values", "a sequence of counts (non-negative integers or None)", values)
+    if len(values) == 0:
+        raise fail("values", "a non-empty sequence of counts", values)
+    counts = [
+        None if v is None else as_int(v, f"values[{i}]", minimum=0) for i, v in enumerate(values)
+    ]
+    xs = sorted(math.inf if v is None else float(v) for v in counts)
     pos = q * (len(xs) - 1)
     lo, hi = math.floor(pos), math.ceil(pos)
     if not (math.isfinite(xs[lo]) and math.isfinite(xs[hi])):
@@ -510,8 +527,9 @@ def _check_config(config: Any) -> CartPoleConfig:
 
 
 def run(config: CartPoleConfig, progress: bool = True) -> CartPoleResult:
-    """Train and evaluate one agent per seed of ``config``."""
+    """Train and evaluate one agent per seed of ``config`` (``progress``: show a tqdm bar)."""
     config = _check_config(config)
+    progress = as_bool(progress, "progress")
     disc = config.discretizer()
     results = []
     with tqdm(

@@ -62,7 +62,7 @@ from bellman.experiments.cartpole import (
 )
 from bellman.learning.q_learning import _epsilon_greedy_kernel, _greedy_kernel, _q_update_kernel
 from bellman.learning.schedules import Schedule
-from bellman.validation import as_int, as_int_sequence, fail
+from bellman.validation import as_bool, as_int, as_int_sequence, fail
 
 #: Most sub-environments of one training batch by default (more seeds queue for a slot).
 MAX_SLOTS = 1024
@@ -88,9 +88,9 @@ def _make_vec_env(num_envs: int) -> gym.vector.VectorEnv:
     return gym.make_vec(ENV_ID, num_envs=num_envs, vectorization_mode="vector_entry_point")
 
 
-def _check_config(config: Any) -> CartPoleConfig:
+def _check_config(config: Any, name: str = "config") -> CartPoleConfig:
     if not isinstance(config, CartPoleConfig):
-        raise fail("config", "a CartPoleConfig", config)
+        raise fail(name, "a CartPoleConfig", config)
     return config
 
 
@@ -318,6 +318,7 @@ def train_batched(
 
 def initial_states(seeds: Sequence[int]) -> np.ndarray:
     """``(len(seeds), 4)`` float64 states that the scalar ``reset(seed=s)`` starts from."""
+    seeds = as_int_sequence(seeds, "seeds", minimum=0, nonempty=False)
     env = gym.make(ENV_ID)
     out = np.empty((len(seeds), 4))
     for j, s in enumerate(seeds):
@@ -403,6 +404,7 @@ def _greedy_frames(
 def run_batched(config: CartPoleConfig, progress: bool = True) -> CartPoleResult:
     """Train (batched) and evaluate (batched) one agent per seed: ``run`` for all seeds at once."""
     config = _check_config(config)
+    progress = as_bool(progress, "progress")
     disc = config.discretizer()
     with tqdm(
         total=len(config.seeds) * config.n_episodes,
@@ -454,18 +456,23 @@ def sensitivity(
         ``n_solved``, ``episodes_to_solve`` (per seed, ``None`` = not within budget) and
         ``training_steps`` (environment steps the cell used).
     """
-    base = _check_config(base)
-    bins_options = [tuple(int(b) for b in bins) for bins in bins_options]
+    base = _check_config(base, "base")
+    if isinstance(bins_options, str | bytes) or not isinstance(bins_options, Sequence):
+        raise fail("bins_options", "a sequence of bin counts (4 integers each)", bins_options)
+    if not bins_options:
+        raise fail("bins_options", "a non-empty sequence of bin counts", bins_options)
+    bins_options = [
+        as_int_sequence(b, f"bins_options[{i}]", minimum=1, length=4)
+        for i, b in enumerate(bins_options)
+    ]
+    if isinstance(alpha_options, Schedule | str | bytes) or not isinstance(alpha_options, Sequence):
+        raise fail("alpha_options", "a sequence of Schedule objects", alpha_options)
     alpha_options = list(alpha_options)
-    if not bins_options or not alpha_options:
-        raise ValueError(
-            f"bins_options and alpha_options must be non-empty, got {len(bins_options)} and "
-            f"{len(alpha_options)}"
-        )
-    bad = [a for a in alpha_options if not isinstance(a, Schedule)]
-    if bad:
-        raise ValueError(f"alpha_options must be Schedule objects, got {bad!r}")
-    seeds = tuple(int(s) for s in seeds)
+    if not alpha_options or not all(isinstance(a, Schedule) for a in alpha_options):
+        raise fail("alpha_options", "a non-empty sequence of Schedule objects", alpha_options)
+    seeds = as_int_sequence(seeds, "seeds", minimum=0, unique=True)
+    n_episodes = as_int(n_episodes, "n_episodes", minimum=1)
+    progress = as_bool(progress, "progress")
     n_seeds, n_cols = len(seeds), len(alpha_options)
     # One batch per row: column j's agents get the seeds ``seeds + j * COLUMN_SEED_STRIDE``
     # (a config's seeds must be distinct) and column j's step-size schedule.

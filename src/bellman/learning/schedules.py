@@ -16,36 +16,42 @@ only the first; :class:`ExponentialDecay` without a floor meets only the second.
 
 from __future__ import annotations
 
-import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 import numpy as np
 
+from bellman.validation import as_float, as_int, as_probability, fail
+
 
 def _t(t: Any) -> np.ndarray:
-    t = np.asarray(t)
-    if not np.issubdtype(t.dtype, np.integer) or np.any(t < 0):
-        raise ValueError(f"a schedule's step t must be a non-negative integer, got {t}")
-    return t.astype(float)
+    """The step(s) ``t`` as a float array: non-negative integers (Python or numpy, arrays too)."""
+    expected = "a non-negative integer or an array of them"
+    if isinstance(t, str | bytes) or t is None:
+        raise fail("t", expected, t)
+    arr = np.asarray(t)
+    if arr.dtype.kind not in "iu" or (arr.size and arr.min() < 0):
+        raise fail("t", expected, t)
+    return arr.astype(float)
 
 
 def _out(x: np.ndarray) -> Any:
     return float(x) if x.ndim == 0 else x
 
 
-def _unit(name: str, x: float) -> float:
-    x = float(x)
-    if not (math.isfinite(x) and 0.0 <= x <= 1.0):
-        raise ValueError(f"{name} must lie in [0, 1], got {x}")
-    return x
+def _unit(name: str, x: Any) -> float:
+    return as_probability(x, name)
 
 
-def _positive(name: str, x: float) -> float:
-    x = float(x)
-    if not (math.isfinite(x) and x > 0.0):
-        raise ValueError(f"{name} must be a positive number, got {x}")
-    return x
+def _positive(name: str, x: Any) -> float:
+    return as_float(x, name, low=0.0, low_open=True)
+
+
+def _floor_not_above(floor_name: str, floor: float, start: float) -> None:
+    if floor > start:
+        raise ValueError(
+            f"{floor_name} must be at most start ({start:g}) for a decaying schedule, got {floor:g}"
+        )
 
 
 class Schedule:
@@ -97,8 +103,8 @@ class LinearDecay(Schedule):
     def __post_init__(self) -> None:
         object.__setattr__(self, "start", _unit("start", self.start))
         object.__setattr__(self, "end", _unit("end", self.end))
-        if isinstance(self.steps, bool) or not isinstance(self.steps, int) or self.steps < 1:
-            raise ValueError(f"steps must be a positive integer, got {self.steps!r}")
+        _floor_not_above("end", self.end, self.start)
+        object.__setattr__(self, "steps", as_int(self.steps, "steps", minimum=1))
 
     def __call__(self, t: Any) -> Any:
         """The value at step ``t`` (a float, or an array for an array of steps)."""
@@ -122,9 +128,8 @@ class ExponentialDecay(Schedule):
     def __post_init__(self) -> None:
         object.__setattr__(self, "start", _unit("start", self.start))
         object.__setattr__(self, "minimum", _unit("minimum", self.minimum))
-        rate = float(self.rate)
-        if not 0.0 < rate <= 1.0:
-            raise ValueError(f"rate must lie in (0, 1], got {self.rate}")
+        _floor_not_above("minimum", self.minimum, self.start)
+        rate = as_float(self.rate, "rate", low=0.0, high=1.0, low_open=True)
         object.__setattr__(self, "rate", rate)
 
     def __call__(self, t: Any) -> Any:
@@ -152,6 +157,7 @@ class LogarithmicDecay(Schedule):
     def __post_init__(self) -> None:
         object.__setattr__(self, "minimum", _unit("minimum", self.minimum))
         object.__setattr__(self, "start", _unit("start", self.start))
+        _floor_not_above("minimum", self.minimum, self.start)
         object.__setattr__(self, "ratio", _positive("ratio", self.ratio))
 
     def __call__(self, t: Any) -> Any:
@@ -181,6 +187,7 @@ class InverseTimeDecay(Schedule):
     def __post_init__(self) -> None:
         object.__setattr__(self, "start", _unit("start", self.start))
         object.__setattr__(self, "minimum", _unit("minimum", self.minimum))
+        _floor_not_above("minimum", self.minimum, self.start)
         object.__setattr__(self, "scale", _positive("scale", self.scale))
         object.__setattr__(self, "power", _positive("power", self.power))
 
@@ -203,9 +210,31 @@ SCHEDULES: dict[str, type[Schedule]] = {
 
 
 def from_dict(spec: dict[str, Any]) -> Schedule:
-    """Rebuild a schedule from :meth:`Schedule.to_dict`; unknown kinds are refused by name."""
+    """Rebuild a schedule from :meth:`Schedule.to_dict`.
+
+    Raises
+    ------
+    ValueError
+        If ``spec`` is not a dict, its ``kind`` is unknown, or a parameter is missing, unknown
+        or bad (named).
+    """
+    if not isinstance(spec, dict):
+        raise fail("spec", "a dict with a 'kind' and the schedule's parameters", spec)
     spec = dict(spec)
     kind = spec.pop("kind", None)
     if kind not in SCHEDULES:
-        raise ValueError(f"unknown schedule kind {kind!r}; known kinds are {sorted(SCHEDULES)}")
-    return SCHEDULES[kind](**spec)
+        raise fail("kind", f"one of {sorted(SCHEDULES)}", kind)
+    cls = SCHEDULES[kind]
+    names = [f.name for f in fields(cls)]  # type: ignore[arg-type]
+    for key in spec:
+        if key not in names:
+            raise ValueError(f"{key} is not a parameter of a {kind} schedule (those are {names})")
+    required = [
+        f.name
+        for f in fields(cls)  # type: ignore[arg-type]
+        if f.default is f.default_factory  # both MISSING
+    ]
+    for key in required:
+        if key not in spec:
+            raise ValueError(f"{key} is missing from the {kind} schedule's parameters")
+    return cls(**spec)
