@@ -1,6 +1,7 @@
-"""Q7 bad-input suite: the learning layer (Q-learning core, schedules, CartPole discretizer,
-CartPole config, drivers and batched trainer) refuses bad arguments with a ValueError naming
-the parameter, and accepts the valid variants (numpy scalars and arrays, lists, tuples) with
+"""Q7 bad-input suite: bad arguments to the learning layer are refused, naming the parameter.
+
+The learning layer (Q-learning core, schedules, CartPole discretizer, CartPole config, drivers
+and batched trainer) refuses bad arguments with a ValueError naming the parameter, and accepts the valid variants (numpy scalars and arrays, lists, tuples) with
 the same answer as the plain Python form.
 """
 
@@ -100,7 +101,7 @@ BAD = [
     ("update out shape", lambda: _update(out=np.zeros((3, 2))), "out"),
     ("update out list", lambda: _update(out=[[0.0] * 2] * 4), "out"),
     ("update out dtype", lambda: _update(out=np.zeros((4, 2), dtype=np.float32)), "out"),
-    # --- epsilon_greedy / greedy_actions ----------------------------------------------------------
+    # --- epsilon_greedy / greedy_actions ------------------------------------------------------
     ("eg q nan", lambda: _eg(q_values=(NAN, 1.0)), "q_values"),
     ("eg q inf", lambda: _eg(q_values=(INF, 1.0)), "q_values"),
     ("eg q empty", lambda: _eg(q_values=()), "q_values"),
@@ -123,7 +124,7 @@ BAD = [
     ("greedy all nan", lambda: greedy_actions(np.full((3, 2), NAN)), "q_values"),
     ("greedy empty", lambda: greedy_actions(np.zeros((2, 0))), "q_values"),
     ("greedy str", lambda: greedy_actions("ab"), "q_values"),
-    # --- schedules ---------------------------------------------------------------------------------
+    # --- schedules ----------------------------------------------------------------------------
     ("constant above 1", lambda: Constant(1.5), "value"),
     ("constant str", lambda: Constant("0.5"), "value"),
     ("constant bool", lambda: Constant(True), "value"),
@@ -154,7 +155,7 @@ BAD = [
     ("from_dict not a dict", lambda: from_dict("constant"), "spec"),
     ("from_dict unknown key", lambda: from_dict({"kind": "constant", "value": 0.5, "x": 1}), "x"),
     ("from_dict missing key", lambda: from_dict({"kind": "linear", "start": 1.0}), "end"),
-    # --- CartPoleDiscretizer -----------------------------------------------------------------------
+    # --- CartPoleDiscretizer ------------------------------------------------------------------
     ("disc bins length", lambda: _disc(bins=(1, 3, 4)), "bins"),
     ("disc bins zero", lambda: _disc(bins=(1, 3, 0, 4)), "bins[2]"),
     ("disc bins float", lambda: _disc(bins=(1, 3, 4.0, 4)), "bins[2]"),
@@ -175,7 +176,7 @@ BAD = [
     ("disc bin_indices nan", lambda: DISC.bin_indices([NAN, 0, 0, 0]), "obs"),
     ("disc mirror out of range", lambda: DISC.mirror(48), "state"),
     ("disc mirror float", lambda: DISC.mirror(1.0), "state"),
-    # --- CartPoleConfig ------------------------------------------------------------------------
+    # --- CartPoleConfig -----------------------------------------------------------------------
     ("config seeds floats", lambda: _config(seeds=(1.0, 1.5)), "seeds[0]"),
     ("config seeds bool", lambda: _config(seeds=(True,)), "seeds[0]"),
     ("config seeds negative", lambda: _config(seeds=(0, -1)), "seeds[1]"),
@@ -212,7 +213,7 @@ BAD = [
         lambda: _config(mirror=True, low=(-2.4, -3, -0.3, -0.87)),
         "mirror",
     ),
-    # --- drivers -----------------------------------------------------------------------------------
+    # --- drivers ------------------------------------------------------------------------------
     ("train config", lambda: cp.train("ours", 0), "config"),
     ("train seed float", lambda: cp.train(SMALL, 1.0), "seed"),
     ("train seed bool", lambda: cp.train(SMALL, True), "seed"),
@@ -238,7 +239,7 @@ BAD = [
     ("solve_quantile empty", lambda: cp.solve_quantile([], 0.5), "values"),
     ("solve_quantile float value", lambda: cp.solve_quantile([1.5, 2], 0.5), "values[0]"),
     ("solve_quantile bool value", lambda: cp.solve_quantile([True, 2], 0.5), "values[0]"),
-    # --- batched -------------------------------------------------------------------------------------
+    # --- batched ------------------------------------------------------------------------------
     ("batched config", lambda: cb.train_batched("ours"), "config"),
     ("batched slots zero", lambda: cb.train_batched(SMALL, slots=0), "slots"),
     ("batched slots float", lambda: cb.train_batched(SMALL, slots=2.0), "slots"),
