@@ -1,8 +1,9 @@
 """Q7 bad-input suite: bad arguments to the learning layer are refused, naming the parameter.
 
 The learning layer (Q-learning core, schedules, CartPole discretizer, CartPole config, drivers
-and batched trainer) refuses bad arguments with a ValueError naming the parameter, and accepts the valid variants (numpy scalars and arrays, lists, tuples) with
-the same answer as the plain Python form.
+and batched trainer) refuses bad arguments with a ValueError naming the parameter, and accepts
+the valid variants (numpy scalars and arrays, lists, tuples) with the same answer as the plain
+Python form.
 """
 
 from __future__ import annotations
