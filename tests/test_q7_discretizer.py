@@ -107,3 +107,24 @@ def test_two_dimensional_batch_matches_one_at_a_time_on_edges_and_infinities():
         batch = d(obs)
         assert_array_equal(batch, [d(o) for o in obs])
         assert_array_equal(batch, d(obs[None])[0])  # the generic (..., 4) path
+
+
+def test_float32_observations_are_binned_as_their_exact_values():
+    # CartPole-v1 observes float32. The batched path compares float32 values with float32
+    # stand-ins of the float64 edges; it must agree with bisection on the exact float64 value
+    # of the observation, also for float32 values on either side of every edge.
+    rng = np.random.default_rng(9)
+    for d in (
+        D,
+        CartPoleDiscretizer((1, 3, 6, 12), (-2.4, -1.0, -0.21, -0.87), (2.4, 1.0, 0.21, 0.87)),
+    ):
+        obs = rng.normal(scale=[2.0, 1.5, 0.2, 1.5], size=(600, 4)).astype(np.float32)
+        for i, e in enumerate(d.edges):
+            at = e.astype(np.float32)  # nearest float32, above or below the edge
+            obs[: e.size, i] = at
+            obs[100 : 100 + e.size, i] = np.nextafter(at, np.float32(-np.inf))
+            obs[200 : 200 + e.size, i] = np.nextafter(at, np.float32(np.inf))
+        want = [d([float(v) for v in row]) for row in obs]  # exact values, scalar bisection
+        assert_array_equal(d._batch_states(obs), want)
+        assert_array_equal(d._batch_states(obs, 2), 2 * np.asarray(want))
+        assert_array_equal(d(obs), want)  # the public batch path (converted to float64)

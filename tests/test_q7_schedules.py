@@ -62,3 +62,28 @@ def test_round_trip_and_errors():
         ExponentialDecay(1.0, 0.0)
     with pytest.raises(ValueError, match="non-negative integer"):
         Constant(0.5)(-1)
+
+
+def test_decaying_schedules_match_their_formulas_step_by_step():
+    # Each schedule against its formula in plain Python floats, over steps past the floor.
+    cases = [
+        (LinearDecay(0.9, 0.2, 7), lambda t: max(0.2, 0.9 + (0.2 - 0.9) * min(t / 7, 1.0))),
+        (ExponentialDecay(0.8, 0.7, 0.05), lambda t: max(0.05, 0.8 * 0.7**t)),
+        (InverseTimeDecay(0.6, 3.0, 0.75, 0.02), lambda t: max(0.02, 0.6 / (1 + t / 3.0) ** 0.75)),
+        (
+            LogarithmicDecay(0.01, 10, start=0.8),
+            lambda t: max(0.01, min(0.8, 1 - math.log10((t + 1) / 10))),
+        ),
+    ]
+    ts = np.arange(400)
+    for sched, formula in cases:
+        want = [formula(int(t)) for t in ts]
+        assert_allclose(sched(ts), want, rtol=1e-14, atol=0)
+        assert all(sched(int(t)) == v for t, v in zip(ts[:50], sched(ts[:50]), strict=True))
+        assert np.all(np.diff(sched(ts)) <= 0)  # non-increasing: a decay
+
+
+def test_floor_equal_to_start_is_a_constant():
+    assert_allclose(ExponentialDecay(0.3, 0.5, 0.3)(np.arange(5)), 0.3, rtol=0, atol=0)
+    assert_allclose(LinearDecay(0.4, 0.4, 3)(np.arange(5)), 0.4, rtol=0, atol=0)
+    assert_allclose(LogarithmicDecay(0.2, 25, start=0.2)(np.arange(5)), 0.2, rtol=0, atol=0)

@@ -13,19 +13,19 @@ implementation of each equation. :func:`run_batched` returns the scalar driver's
 Slots and the queue. The seeds wait in a queue; a slot whose agent has finished (its
 ``n_episodes`` done, or solved under ``stop_when_solved``) takes the next seed at once, so no
 sub-environment idles while seeds wait. Once the queue is empty, a finished slot idles (its
-steps go to a scratch table and are neither learned from nor counted), and when half of the
-slots are idle the busy ones move to a vector environment half the size.
+steps go to a scratch table and are neither learned from nor counted), and once an eighth of
+the slots idles the busy ones move to a vector environment of their number.
 
 Seeding: each agent is its scalar run. The scalar driver seeds seed ``k``'s environment once,
 ``reset(seed=k)``, and draws every later episode's start from the same gymnasium generator; it
 explores with :func:`~bellman.experiments.cartpole.agent_rng`. Here each agent carries both
-streams itself: at the end of an episode its sub-environment is set directly to the agent's
-next starting state (so the vector environment's own autoreset, which would ignore the action
-and draw from the one stream all sub-environments share, never happens to a busy slot), and
-its ``A + 2`` exploration uniforms per step come from its own generator, drawn
-``UNIFORM_BLOCK`` steps at a time. An agent's table and frames therefore do not depend on
-its slot, its batch or its neighbours: ``train_batched`` of seed ``k`` equals ``train`` of
-seed ``k`` bit for bit (checked in ``tests/test_q7_batched.py``).
+streams itself: at the end of an episode its sub-environment is set directly to the agent's next
+starting state (so the vector environment's own autoreset, which would ignore the action and
+draw from the one stream all sub-environments share, never happens to a busy slot), and its
+``A + 2`` exploration uniforms per step come from its own generator, drawn a block of steps at
+a time (``ring_block``) into a ring shared by the slots. An agent's table and frames therefore do
+not depend on its slot, its batch or its neighbours: ``train_batched`` of seed ``k`` equals
+``train`` of seed ``k`` bit for bit (checked in ``tests/test_q7_batched.py``).
 
 Evaluation (:func:`evaluate_batched`) is exactly the scalar :func:`~bellman.experiments.
 cartpole.evaluate`: episode ``j`` starts from the state that the scalar environment's
@@ -69,8 +69,6 @@ MAX_SLOTS = 1024
 #: Exploration uniforms held for all slots at once, in doubles (4 MB): a block of
 #: ``ring_block(slots)`` steps, refilled every block, one generator call per agent and block.
 RING_DOUBLES = 1 << 19
-#: Slots whose draws are transposed into the ring at a time.
-RING_CHUNK = 64
 
 
 def ring_block(slots: int) -> int:
@@ -266,7 +264,9 @@ def train_batched(
         # Bootstrap unless the pole fell or the cart left: truncation at 500 is not an end.
         discount = np.where(terminated, 0.0, gamma)
         sa = row + action
-        _q_update_kernel(flat_q, sa, next_row, n_actions, reward, discount, slot_alpha)
+        _q_update_kernel(
+            flat_q, sa, next_row, n_actions, reward, discount=discount, alpha=slot_alpha
+        )
         if config.mirror:  # the reflected transition, equally valid (odd dynamics)
             _q_update_kernel(
                 flat_q,
@@ -274,8 +274,8 @@ def train_batched(
                 mirror_row[next_row],
                 n_actions,
                 reward,
-                discount,
-                slot_alpha,
+                discount=discount,
+                alpha=slot_alpha,
             )
         row = next_row
         t += 1

@@ -34,6 +34,7 @@ def _q_update_kernel(
     next_row: np.ndarray,
     n_actions: int,
     reward: Any,
+    *,
     discount: Any,
     alpha: Any,
 ) -> None:
@@ -205,8 +206,8 @@ def q_learning_update(
         ((rows + next_state) * n_a).ravel(),
         n_a,
         reward.ravel(),
-        np.where(terminated, 0.0, gamma).ravel(),
-        alpha.ravel(),
+        discount=np.where(terminated, 0.0, gamma).ravel(),
+        alpha=alpha.ravel(),
     )
     return out
 

@@ -32,11 +32,14 @@ def _t(t: Any) -> np.ndarray:
     arr = np.asarray(t)
     if arr.dtype.kind not in "iu" or (arr.size and arr.min() < 0):
         raise fail("t", expected, t)
-    return arr.astype(float)
+    # At least 1-d: numpy evaluates a 0-d array with its scalar routines, which may differ in
+    # the last bit from its array loops (seen for **), so one step gets the value of that step
+    # within an array of steps.
+    return np.atleast_1d(arr).astype(float)
 
 
-def _out(x: np.ndarray) -> Any:
-    return float(x) if x.ndim == 0 else x
+def _out(x: np.ndarray, t: Any) -> Any:
+    return float(x.reshape(-1)[0]) if np.ndim(t) == 0 else x
 
 
 def _unit(name: str, x: Any) -> float:
@@ -84,7 +87,7 @@ class Constant(Schedule):
 
     def __call__(self, t: Any) -> Any:
         """The value at step ``t`` (a float, or an array for an array of steps)."""
-        return _out(np.full_like(_t(t), self.value))
+        return _out(np.full_like(_t(t), self.value), t)
 
     def describe(self) -> str:
         """The formula as plain text."""
@@ -109,7 +112,7 @@ class LinearDecay(Schedule):
     def __call__(self, t: Any) -> Any:
         """The value at step ``t`` (a float, or an array for an array of steps)."""
         frac = np.minimum(_t(t) / self.steps, 1.0)
-        return _out(self.start + (self.end - self.start) * frac)
+        return _out(self.start + (self.end - self.start) * frac, t)
 
     def describe(self) -> str:
         """The formula as plain text."""
@@ -134,7 +137,7 @@ class ExponentialDecay(Schedule):
 
     def __call__(self, t: Any) -> Any:
         """The value at step ``t`` (a float, or an array for an array of steps)."""
-        return _out(np.maximum(self.minimum, self.start * self.rate ** _t(t)))
+        return _out(np.maximum(self.minimum, self.start * self.rate ** _t(t)), t)
 
     def describe(self) -> str:
         """The formula as plain text."""
@@ -163,7 +166,7 @@ class LogarithmicDecay(Schedule):
     def __call__(self, t: Any) -> Any:
         """The value at step ``t`` (a float, or an array for an array of steps)."""
         raw = 1.0 - np.log10((_t(t) + 1.0) / self.ratio)
-        return _out(np.maximum(self.minimum, np.minimum(self.start, raw)))
+        return _out(np.maximum(self.minimum, np.minimum(self.start, raw)), t)
 
     def describe(self) -> str:
         """The formula as plain text."""
@@ -193,7 +196,9 @@ class InverseTimeDecay(Schedule):
 
     def __call__(self, t: Any) -> Any:
         """The value at step ``t`` (a float, or an array for an array of steps)."""
-        return _out(np.maximum(self.minimum, self.start / (1.0 + _t(t) / self.scale) ** self.power))
+        return _out(
+            np.maximum(self.minimum, self.start / (1.0 + _t(t) / self.scale) ** self.power), t
+        )
 
     def describe(self) -> str:
         """The formula as plain text."""
