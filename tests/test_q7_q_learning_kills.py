@@ -16,32 +16,37 @@ from bellman.learning.q_learning import epsilon_greedy, greedy_actions, q_learni
 Q = np.array([[1.0, 2.0], [4.0, 3.0]])
 
 
+def upd(q, s, a, r, s2, terminated, alpha, gamma, **kw):
+    """Equation (3) with the step size and discount named."""
+    return q_learning_update(q, s, a, r, s2, terminated, alpha=alpha, gamma=gamma, **kw)
+
+
 def test_q7_update_by_hand():
     """Q(0, 1) += 1/2 [1 + 0.9 * max Q(1) - 2] = 2 + (1 + 3.6 - 2)/2 = 3.3."""
-    out = q_learning_update(Q, 0, 1, 1.0, 1, False, 0.5, 0.9)
+    out = upd(Q, 0, 1, 1.0, 1, False, 0.5, 0.9)
     assert_allclose(out, [[1.0, 3.3], [4.0, 3.0]], rtol=0, atol=1e-12)
     assert_allclose(Q, [[1.0, 2.0], [4.0, 3.0]], rtol=0, atol=0)  # left alone
     # terminated: no bootstrap, Q(1, 0) += 1/4 [-2 - 4] = 2.5
-    out = q_learning_update(Q, 1, 0, -2.0, 0, True, 0.25, 0.9)
+    out = upd(Q, 1, 0, -2.0, 0, True, 0.25, 0.9)
     assert_allclose(out, [[1.0, 2.0], [2.5, 3.0]], rtol=0, atol=1e-12)
     # gamma = 0: the target is the reward alone; alpha = 1 replaces the entry by it
-    out = q_learning_update(Q, 1, 1, 7.0, 0, False, 1.0, 0.0)
+    out = upd(Q, 1, 1, 7.0, 0, False, 1.0, 0.0)
     assert_allclose(out, [[1.0, 2.0], [4.0, 7.0]], rtol=0, atol=0)
     # alpha = 0 changes nothing
-    assert_allclose(q_learning_update(Q, 0, 0, 9.0, 1, False, 0.0, 0.9), Q, rtol=0, atol=0)
+    assert_allclose(upd(Q, 0, 0, 9.0, 1, False, 0.0, 0.9), Q, rtol=0, atol=0)
 
 
 def test_q7_update_in_place_and_batched():
     q = Q.copy()
-    ret = q_learning_update(q, 0, 0, 0.0, 0, False, 0.5, 0.5, out=q)
+    ret = upd(q, 0, 0, 0.0, 0, False, 0.5, 0.5, out=q)
     # Q(0, 0) += 1/2 [0 + 1/2 * 2 - 1] = 1 (target reads max Q(0) = 2 before the write)
     assert ret is q
     assert_allclose(q, [[1.0, 2.0], [4.0, 3.0]], rtol=0, atol=1e-12)
-    ret = q_learning_update(q, 0, 0, 2.0, 0, False, 0.5, 0.5, out=q)
+    ret = upd(q, 0, 0, 2.0, 0, False, 0.5, 0.5, out=q)
     assert_allclose(q[0, 0], 1.0 + 0.5 * (2.0 + 1.0 - 1.0), rtol=0, atol=1e-12)  # 2
     # three agents, one table each, their own alpha; agent 2 terminates
     tables = np.stack([Q, Q, Q])
-    out = q_learning_update(
+    out = upd(
         tables,
         np.array([0, 1, 0]),
         np.array([1, 1, 0]),
@@ -62,11 +67,11 @@ def test_q7_update_refuses_bad_arguments():
     for kwargs in ({"alpha": 1.5}, {"alpha": -0.1}, {"gamma": 1.2}):
         args = {"alpha": 0.5, "gamma": 0.9} | kwargs
         with pytest.raises(ValueError):
-            q_learning_update(Q, 0, 0, 1.0, 1, False, args["alpha"], args["gamma"])
+            upd(Q, 0, 0, 1.0, 1, False, args["alpha"], args["gamma"])
     with pytest.raises(ValueError):
-        q_learning_update(Q, 2, 0, 1.0, 1, False, 0.5, 0.9)
+        upd(Q, 2, 0, 1.0, 1, False, 0.5, 0.9)
     with pytest.raises(ValueError):
-        q_learning_update(Q, 0, 2, 1.0, 1, False, 0.5, 0.9)
+        upd(Q, 0, 2, 1.0, 1, False, 0.5, 0.9)
 
 
 def test_q7_greedy_actions_break_ties_to_the_lowest_index():
