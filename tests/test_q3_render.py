@@ -50,8 +50,6 @@ def test_q3_render_hand_computed_macros(results):
     assert m["QThreeNorthWallTop"] == "-10.00"  # -1 / (1 - 0.9)
     assert m["QThreeUpLosers"] == "$(0,0)$ and $(0,4)$"
     assert m["QThreeHandAboveWords"] == "every one"
-    assert m["QThreeRhoSignWord"] == "negative"
-    assert m["QThreeLongRunDirection"] == "falls without bound"
     assert m["QThreeSmallGamma"] == "0.5"
     assert m["QThreeEdgeCells"] == "11"  # rows 1-3: 2 edge cells each, row 4: 5
     assert all(d["holds"] for d in record["claims"] if d["kind"] == "require")
@@ -84,78 +82,178 @@ def _flip(results: dict, edit) -> dict:
     return r
 
 
-@pytest.mark.parametrize(
-    ("claim", "edit"),
-    [
-        ("uniform_best_is_a", lambda g: g["v_uniform"][2].__setitem__(2, 99.0)),
-        ("uniform_b_above_five", lambda g: g["v_uniform"][0].__setitem__(3, 4.0)),
-        (
-            "greedy_equals_hand",
-            lambda g: g["policy_comparison"]["greedy_uniform"]["values"][4].__setitem__(4, 0.0),
+def _lower_up(cells, by=1.0):
+    """The up-biased policy worse than uniform by ``by`` in ``cells`` (others unchanged)."""
+
+    def edit(g):
+        for r, col in cells:
+            g["v_up"][r][col] = g["v_uniform"][r][col] - by
+
+    return edit
+
+
+def _set_enter_a_to_the_top(g):
+    # A ties with a new maximum at (0,0), next to A: argmax stays next to A, A is no longer below.
+    g["v_uniform_enter"][0][0] = 99.0
+    g["v_uniform_enter"][0][1] = 99.0
+
+
+def _widen_every_spread(g):
+    # Every row's spread the same (the spread stays bounded), but wide against the last mean.
+    rows = g["long_run"]["uniform"]["mean_value_by_gamma"].values()
+    wide = max(abs(r["mean"]) for r in rows)
+    for r in rows:
+        r["max"] = r["min"] + wide
+
+
+def _widen_one_spread(g):
+    row = g["long_run"]["uniform"]["mean_value_by_gamma"]["0.9"]
+    row["max"] = row["min"] + 10 * (row["max"] - row["min"])
+
+
+FLIPS = [
+    ("uniform_best_is_a", lambda g: g["v_uniform"][2].__setitem__(2, 99.0)),
+    ("uniform_b_above_five", lambda g: g["v_uniform"][0].__setitem__(3, 4.0)),
+    (
+        "greedy_equals_hand",
+        lambda g: g["policy_comparison"]["greedy_uniform"]["values"][4].__setitem__(4, 0.0),
+    ),
+    (
+        "hand_reaches_b",
+        lambda g: g["policy_comparison"]["toward_a"].__setitem__(
+            "first_jump", [["A"] * 5 for _ in range(5)]
         ),
-        (
-            "hand_reaches_b",
-            lambda g: g["policy_comparison"]["toward_a"].__setitem__(
-                "first_jump", [["A"] * 5 for _ in range(5)]
-            ),
+    ),
+    (
+        "walls_outweigh_ab",
+        lambda g: g["long_run"].__setitem__("uniform", g["long_run"]["up"]),
+    ),
+    (
+        "uniform_mean_turns_negative",
+        lambda g: [
+            row.__setitem__("mean", abs(row["mean"]))
+            for row in g["long_run"]["uniform"]["mean_value_by_gamma"].values()
+        ],
+    ),
+    ("uniform_worst_is_corner", lambda g: g["v_uniform"][2].__setitem__(2, -50.0)),
+    ("uniform_edges_below_inward", lambda g: g["v_uniform"][2].__setitem__(0, 5.0)),
+    ("up_losers_top_row", lambda g: g["v_up"][3].__setitem__(2, -5.0)),
+    (
+        "recursion_up_rounding",
+        lambda g: g["recursion_check"]["up"].__setitem__("difference", 1e-6),
+    ),
+    (
+        "hand_b_cycle_value",
+        lambda g: g["policy_comparison"]["toward_a"]["values"][0].__setitem__(3, 18.0),
+    ),
+    (
+        "north_columns",
+        lambda g: g["policy_comparison"]["north"]["first_jump"][2].__setitem__(3, "none"),
+    ),
+    (
+        "hand_not_optimal",
+        lambda g: g.__setitem__("v_star", g["policy_comparison"]["toward_a"]["values"]),
+    ),
+    (
+        "scaled_mean_tends_to_rho",
+        lambda g: g["long_run"]["uniform"]["mean_value_by_gamma"]["0.9999"].__setitem__(
+            "scaled_mean", -0.02
         ),
-        (
-            "walls_outweigh_ab",
-            lambda g: g["long_run"].__setitem__("uniform", g["long_run"]["up"]),
+    ),
+    (
+        "enter_max_next_to_a",
+        lambda g: g["v_uniform_enter"][4].__setitem__(4, 99.0),
+    ),
+    (
+        "small_gamma_ab_stand_out",
+        lambda g: g["gamma_sweep"]["0.5"]["v_uniform"][4].__setitem__(4, 50.0),
+    ),
+    ("uniform_a_below_ten", lambda g: g["v_uniform"][0].__setitem__(1, 10.0)),
+    ("uniform_a_prime_negative", lambda g: g["v_uniform"][4].__setitem__(1, 0.5)),
+    ("up_gain_almost_everywhere", _lower_up([(0, 0), (0, 2), (0, 4), (1, 0)])),
+    ("up_losers_not_special", _lower_up([(0, 1)])),
+    ("up_mean_above_uniform", _lower_up([(0, 0)], by=1000.0)),
+    (
+        "recursion_uniform_rounding",
+        lambda g: g["recursion_check"]["uniform"].__setitem__("difference", 1e-6),
+    ),
+    (
+        "recursion_uniform_at_a_rounding",
+        lambda g: g["recursion_check"]["uniform_at_a"].__setitem__("difference", -1e-6),
+    ),
+    (
+        "hand_is_deterministic",
+        lambda g: g["policy_comparison"]["toward_a"].__setitem__("first_jump", None),
+    ),
+    (
+        "hand_columns_split",
+        lambda g: g["policy_comparison"]["toward_a"]["first_jump"][0].__setitem__(0, "none"),
+    ),
+    (
+        "north_wall_value",
+        lambda g: g["policy_comparison"]["north"]["values"][0].__setitem__(0, -9.0),
+    ),
+    (
+        "hand_and_greedy_best",
+        lambda g: g["policy_comparison"]["up"].__setitem__("mean", 100.0),
+    ),
+    (
+        "hand_never_above_optimal",
+        lambda g: g["v_star"][2].__setitem__(
+            2, g["policy_comparison"]["toward_a"]["values"][2][2] - 1.0
         ),
-        (
-            "uniform_mean_turns_negative",
-            lambda g: [
-                row.__setitem__("mean", abs(row["mean"]))
-                for row in g["long_run"]["uniform"]["mean_value_by_gamma"].values()
-            ],
-        ),
-        ("uniform_worst_is_corner", lambda g: g["v_uniform"][2].__setitem__(2, -50.0)),
-        ("uniform_edges_below_inward", lambda g: g["v_uniform"][2].__setitem__(0, 5.0)),
-        ("up_losers_top_row", lambda g: g["v_up"][3].__setitem__(2, -5.0)),
-        (
-            "recursion_up_rounding",
-            lambda g: g["recursion_check"]["up"].__setitem__("difference", 1e-6),
-        ),
-        (
-            "hand_b_cycle_value",
-            lambda g: g["policy_comparison"]["toward_a"]["values"][0].__setitem__(3, 18.0),
-        ),
-        (
-            "north_columns",
-            lambda g: g["policy_comparison"]["north"]["first_jump"][2].__setitem__(3, "none"),
-        ),
-        (
-            "hand_not_optimal",
-            lambda g: g.__setitem__("v_star", g["policy_comparison"]["toward_a"]["values"]),
-        ),
-        (
-            "scaled_mean_tends_to_rho",
-            lambda g: g["long_run"]["uniform"]["mean_value_by_gamma"]["0.9999"].__setitem__(
-                "scaled_mean", -0.02
-            ),
-        ),
-        (
-            "enter_max_next_to_a",
-            lambda g: g["v_uniform_enter"][4].__setitem__(4, 99.0),
-        ),
-        (
-            "small_gamma_ab_stand_out",
-            lambda g: g["gamma_sweep"]["0.5"]["v_uniform"][4].__setitem__(4, 50.0),
-        ),
-    ],
-)
+    ),
+    ("enter_a_not_max", _set_enter_a_to_the_top),
+    ("up_rho_positive", lambda g: g["long_run"]["up"].__setitem__("average_reward", -0.01)),
+    ("spread_bounded", _widen_one_spread),
+    ("spread_small_at_largest_gamma", _widen_every_spread),
+    (
+        "uniform_mean_positive_at_gamma",
+        lambda g: g["long_run"]["uniform"]["mean_value_by_gamma"]["0.9"].__setitem__("mean", -0.5),
+    ),
+]
+
+
+@pytest.mark.parametrize(("claim", "edit"), FLIPS)
 def test_q3_render_refuses_a_false_claim(results, claim, edit):
     with pytest.raises(ClaimError, match=f"q3:{claim} "):
         q3.render(_flip(results, edit))
 
 
-def test_q3_render_words_follow_the_data(results):
-    def fewer_above(g):
-        g["policy_comparison"]["toward_a"]["states_above_uniform"] = 20
+def _fewer_above(g):
+    g["policy_comparison"]["toward_a"]["states_above_uniform"] = 20
 
-    m, _ = _render(_flip(results, fewer_above))
-    assert m["QThreeHandAboveWords"] == "20"
+
+def _one_column_to_b(g):
+    # Column 4 of the hand-designed walk reaches A first: only column 3 is left for B.
+    for row in g["policy_comparison"]["toward_a"]["first_jump"]:
+        row[4] = "A"
+
+
+#: Each worded claim, an edit that flips it, and its words before and after the edit.
+WORDINGS = [
+    ("QThreeHandAboveWords", _fewer_above, "every one", "20"),
+    ("QThreeHandBColumnsWord", _one_column_to_b, "columns", "column"),
+]
+
+
+@pytest.mark.parametrize(("claim", "edit", "before", "after"), WORDINGS)
+def test_q3_render_words_follow_the_data(results, claim, edit, before, after):
+    m, record = _render(results)
+    m2, record2 = _render(_flip(results, edit))
+    assert (m[claim], m2[claim]) == (before, after)
+    holds = {d["name"]: d["holds"] for d in record["claims"]}
+    holds2 = {d["name"]: d["holds"] for d in record2["claims"]}
+    assert holds[claim] != holds2[claim]
+
+
+def test_q3_every_claim_has_a_flip_test(results):
+    # A new claim in the renderer must come with a case above that makes it false.
+    _, record = _render(results)
+    required = sorted(d["name"] for d in record["claims"] if d["kind"] == "require")
+    worded = sorted(d["name"] for d in record["claims"] if d["kind"] == "choose")
+    assert required == sorted(name for name, _ in FLIPS)
+    assert worded == sorted(name for name, *_ in WORDINGS)
 
 
 def test_q3_world_is_the_one_the_renderer_marks():

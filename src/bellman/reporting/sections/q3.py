@@ -268,14 +268,14 @@ def _claims(g: dict[str, Any], c: Claims) -> list[str]:
     # The up-biased policy against the uniform one.
     gain = v_up > v_uni + SAME_VALUES_ATOL
     losers = [tuple(int(i) for i in x) for x in np.argwhere(~gain)]
-    m.append(
-        c.word(
-            "QThreeUpGainWords",
-            len(losers) <= 3,
-            "almost everywhere",
-            "in some cells only",
-            losers=len(losers),
-        )
+    # The words "almost everywhere" are typed: at most three losers is required (a choice of
+    # words would be vacuous, since the two claims below confine the losers to the top row's
+    # three cells other than A and B).
+    c.require(
+        "up_gain_almost_everywhere",
+        "the up-biased policy is better almost everywhere (in all but at most three cells)",
+        len(losers) <= 3,
+        losers=losers,
     )
     if losers:
         c.require(
@@ -452,30 +452,15 @@ def _claims(g: dict[str, Any], c: Claims) -> list[str]:
     rho_up = float(lr["up"]["average_reward"])
     rows = sorted(lr["uniform"]["mean_value_by_gamma"].values(), key=lambda x: x["gamma"])
     means = [r["mean"] for r in rows]
-    m += [
-        macro("QThreeRhoUniform", fmt(rho, 4)),
-        macro("QThreeRhoUp", fmt(rho_up, 2)),
-        macro(
-            "QThreeRhoSignWord",
-            c.choose("rho_uniform_sign", rho < 0, "negative", "positive", rho=rho),
-        ),
-        macro(
-            "QThreeLongRunDirection",
-            c.choose(
-                "uniform_mean_direction",
-                rho < 0,
-                "falls without bound",
-                "grows without bound",
-                rho=rho,
-            ),
-        ),
-    ]
+    m += [macro("QThreeRhoUniform", fmt(rho, 4)), macro("QThreeRhoUp", fmt(rho_up, 2))]
     d = np.asarray(lr["uniform"]["stationary"], dtype=float)
     income = world.reward_a * d[a] + world.reward_b * d[b]
     walls = rho - income
     c.require(
         "walls_outweigh_ab",
-        "under the uniform policy the walls' -1's outweigh the income of A and B",
+        "under the uniform policy the walls' -1's outweigh the income of A and B, so rho is "
+        "negative and the mean value falls without bound as gamma -> 1 (the words 'negative' "
+        "and 'falls without bound' are typed: given d >= 0 they say the same as this claim)",
         bool(walls < 0 and abs(walls) > income),
         income=income,
         walls=walls,
@@ -510,6 +495,14 @@ def _claims(g: dict[str, Any], c: Claims) -> list[str]:
         bool(spreads[-1] < abs(means[-1]) / 5),
         spread=spreads[-1],
         mean=means[-1],
+    )
+    at_gamma = lr["uniform"]["mean_value_by_gamma"][f"{gamma:g}"]["mean"]
+    c.require(
+        "uniform_mean_positive_at_gamma",
+        "the uniform policy's mean value is still positive at the main gamma",
+        at_gamma > 0,
+        gamma=gamma,
+        mean=at_gamma,
     )
     neg = next((r for r in rows if r["mean"] < 0), None)
     c.require(
