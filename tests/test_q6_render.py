@@ -64,39 +64,134 @@ def _b_wins_at_a_prime(g):
     g["closed_forms"]["in"]["target_by_gamma"]["0.5"]["B"] = "A"
 
 
-@pytest.mark.parametrize(
-    ("claim", "edit"),
-    [
-        ("error_below_bound_Nine", _raise_error),
-        ("no_bump_main", _bump),
-        ("tie_at_bottom_left", _no_tie),
-        ("b_prime_changes_mind", _b_wins_at_a_prime),
-        ("vi_pi_agree", lambda g: g.__setitem__("vi_pi_max_diff", 1e-3)),
-        (
-            "a_posteriori_above_error_Half",
-            lambda g: g["vi_residuals_by_gamma"].__setitem__(
-                "0.5", [0.0] * len(g["vi_residuals_by_gamma"]["0.5"])
-            ),
+_WORDS = {"0.5": "Half", "0.9": "Nine", "0.99": "NinetyNine"}
+
+
+def _scale_error(key, t, factor):
+    def edit(g):
+        g["vi_errors_by_gamma"][key][t] *= factor
+
+    return edit
+
+
+def _set(path, value):
+    def edit(g):
+        node = g
+        for k in path[:-1]:
+            node = node[k]
+        node[path[-1]] = value
+
+    return edit
+
+
+def _no_residual(key):
+    def edit(g):
+        g["vi_residuals_by_gamma"][key] = [0.0] * len(g["vi_residuals_by_gamma"][key])
+
+    return edit
+
+
+def _first_reward_halved(start):
+    # The walk from ``start`` collects +5 instead of +10 at its first reward.
+    def edit(g):
+        t = next(t for t in g["trajectories"] if t["start"] == list(start))
+        i = next(i for i, x in enumerate(t["rewards"]) if x > 0)
+        t["rewards"][i] = 5.0
+
+    return edit
+
+
+def _corner_worth_more_via_a(g):
+    # At (0,4) both plans worth 99 and 100 (B still wins there), both above gamma v*(B).
+    cf = g["closed_forms"]["in"]["value_via"]
+    cf["A"][0][4], cf["B"][0][4] = 99.0, 100.0
+
+
+def _longer_a_cycle(g):
+    steps = g["closed_forms"]["in"]["steps"]
+    steps["A'->A"] = 2 * steps["B'->B"]
+
+
+def _b_prime_farther(g):
+    g["closed_forms"]["in"]["steps"]["B'->A"] += 1
+
+
+def _b_returns_to_b(g):
+    g["closed_forms"]["in"]["target"]["B"] = "B"
+
+
+FLIPS = [
+    ("error_below_bound_Nine", _raise_error),
+    ("no_bump_main", _bump),
+    ("tie_at_bottom_left", _no_tie),
+    ("b_prime_changes_mind", _b_wins_at_a_prime),
+    ("vi_pi_agree", lambda g: g.__setitem__("vi_pi_max_diff", 1e-3)),
+    (
+        "a_posteriori_above_error_Half",
+        lambda g: g["vi_residuals_by_gamma"].__setitem__(
+            "0.5", [0.0] * len(g["vi_residuals_by_gamma"]["0.5"])
         ),
-        (
-            "final_error_below_tol_NinetyNine",
-            lambda g: g["vi_final_error_by_gamma"].__setitem__("0.99", 1e-3),
-        ),
-        ("sweeps_grow_with_gamma", lambda g: g["vi_iterations_by_gamma"].__setitem__("0.99", 1)),
-        (
-            "bootstrap_gives_v_enter",
-            lambda g: g["trajectories_enter"][1].__setitem__("bootstrapped_return", 0.0),
-        ),
-        (
-            "only_corner_heads_for_b",
-            lambda g: g["closed_forms"]["in"]["value_via"]["B"][4].__setitem__(4, 99.0),
-        ),
-        (
-            "closed_forms_agree_enter",
-            lambda g: g["closed_forms"]["enter"].__setitem__("max_abs_diff", 1e-3),
-        ),
-    ],
-)
+    ),
+    (
+        "final_error_below_tol_NinetyNine",
+        lambda g: g["vi_final_error_by_gamma"].__setitem__("0.99", 1e-3),
+    ),
+    ("sweeps_grow_with_gamma", lambda g: g["vi_iterations_by_gamma"].__setitem__("0.99", 1)),
+    (
+        "bootstrap_gives_v_enter",
+        lambda g: g["trajectories_enter"][1].__setitem__("bootstrapped_return", 0.0),
+    ),
+    (
+        "only_corner_heads_for_b",
+        lambda g: g["closed_forms"]["in"]["value_via"]["B"][4].__setitem__(4, 99.0),
+    ),
+    (
+        "closed_forms_agree_enter",
+        lambda g: g["closed_forms"]["enter"].__setitem__("max_abs_diff", 1e-3),
+    ),
+    ("error_below_bound_Half", _scale_error("0.5", 5, 2.0)),
+    ("error_on_bound_Half", _scale_error("0.5", 3, 0.9)),
+    ("final_error_below_tol_Half", _set(["vi_final_error_by_gamma", "0.5"], 1.0)),
+    ("error_on_bound_Nine", _scale_error("0.9", 3, 0.9)),
+    ("a_posteriori_above_error_Nine", _no_residual("0.9")),
+    ("final_error_below_tol_Nine", _set(["vi_final_error_by_gamma", "0.9"], 1.0)),
+    ("error_below_bound_NinetyNine", _scale_error("0.99", 5, 2.0)),
+    ("error_on_bound_NinetyNine", _scale_error("0.99", 3, 0.9)),
+    ("a_posteriori_above_error_NinetyNine", _no_residual("0.99")),
+    ("sweeps_like_one_over_log", _set(["vi_iterations_by_gamma", "0.5"], 2)),
+    (
+        "initial_error_is_v_star_a",
+        lambda g: g["vi_errors"].__setitem__(0, g["vi_errors"][0] + 1.0),
+    ),
+    ("no_bump_enter", lambda g: g["trajectories_enter"][0]["rewards"].__setitem__(0, -1.0)),
+    (
+        "bootstrap_gives_v_main",
+        lambda g: g["trajectories"][0].__setitem__("bootstrapped_return", 0.0),
+    ),
+    ("shortest_path_from_2_4", _first_reward_halved((2, 4))),
+    ("shortest_path_from_1_3", _first_reward_halved((1, 3))),
+    ("shortest_path_from_3_3", _first_reward_halved((3, 3))),
+    ("shortest_path_from_0_1", _first_reward_halved((0, 1))),
+    (
+        "enter_right_columns_head_for_b",
+        lambda g: g["closed_forms"]["enter"]["value_via"]["B"][0].__setitem__(0, 99.0),
+    ),
+    ("a_cycle_not_twice_b", _longer_a_cycle),
+    ("b_prime_as_far_as_a_prime", _b_prime_farther),
+    ("corner_b_wins", _corner_worth_more_via_a),
+    ("return_to_b_worth_less", _b_returns_to_b),
+    ("closed_forms_agree_main", _set(["closed_forms", "in", "max_abs_diff"], 1.0)),
+]
+
+
+@pytest.mark.parametrize(("claim", "edit"), FLIPS)
 def test_q6_render_refuses_a_false_claim(results, claim, edit):
     with pytest.raises(ClaimError, match=f"q6:{claim} "):
         q6.render(_flip(results, edit))
+
+
+def test_q6_every_claim_has_a_flip_test(results):
+    # A new claim in the renderer must come with a case above that makes it false.
+    record = json.loads(q6.render(results)["claims_q6.json"])
+    assert all(d["kind"] == "require" for d in record["claims"])
+    assert sorted(d["name"] for d in record["claims"]) == sorted(name for name, _ in FLIPS)
