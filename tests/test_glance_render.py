@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import json
 
 import pytest
 
@@ -60,19 +61,29 @@ def test_glance_render_words_follow_the_data(results):
     assert m["GlanceCartEvalRange"] == "for $500$ frames in every episode"
 
 
-@pytest.mark.parametrize(
-    ("claim", "edit"),
-    [
-        ("chain_error_recorded", lambda r: r["chain"]["q_error_per_episode"].__setitem__(-1, 0.0)),
-        (
-            "chain_optimal_one_direction",
-            lambda r: [r["chain"][k][1].reverse() for k in ("q_star", "q_learned")],
-        ),
-        ("cartpole_eval_per_seed", lambda r: r["cartpole"]["seeds"].append(3)),
-    ],
-)
+FLIPS = [
+    ("chain_error_recorded", lambda r: r["chain"]["q_error_per_episode"].__setitem__(-1, 0.0)),
+    (
+        "chain_optimal_one_direction",
+        lambda r: [r["chain"][k][1].reverse() for k in ("q_star", "q_learned")],
+    ),
+    ("cartpole_eval_per_seed", lambda r: r["cartpole"]["seeds"].append(3)),
+]
+
+
+@pytest.mark.parametrize(("claim", "edit"), FLIPS)
 def test_glance_render_refuses_a_false_claim(results, claim, edit):
     r = copy.deepcopy(results)
     edit(r)
     with pytest.raises(ClaimError, match=f"glance:{claim} "):
         glance.render(r)
+
+
+def test_glance_every_claim_has_a_flip_test(results):
+    # A new claim in the renderer must come with a case above that makes it false; the two
+    # worded claims are seen in both wordings in the macro test and test_..._words_follow_the_data.
+    record = json.loads(glance.render(results)["claims_glance.json"])
+    required = sorted(d["name"] for d in record["claims"] if d["kind"] == "require")
+    worded = sorted(d["name"] for d in record["claims"] if d["kind"] == "choose")
+    assert required == sorted(name for name, _ in FLIPS)
+    assert worded == ["GlanceCartEvalRange", "GlanceChainVerdict"]

@@ -93,23 +93,44 @@ def _flip(results, edit):
     return r
 
 
-@pytest.mark.parametrize(
-    ("claim", "edit"),
-    [
-        ("v_star_a_constant", lambda s: s["rows"][1].__setitem__("v_star_at_a", 24.5)),
-        ("v_uniform_a_rises", lambda s: s["rows"][2].__setitem__("v_uniform_at_a", 9.0)),
-        ("sweeps_same_at_every_size", lambda s: s["rows"][2].__setitem__("vi_sweeps", 220)),
-        ("gmres_nearly_constant", lambda s: s["rows"][2].__setitem__("gmres_matvecs", 120)),
-        ("lu_vi_gap_widens", lambda s: s["rows"][2].__setitem__("splu_work", 1.0e4)),
-        ("lu_superlinear", lambda s: s["growth_exponents"].__setitem__("splu_factor_nnz", 0.99)),
-    ],
-)
+FLIPS = [
+    ("v_star_a_constant", lambda s: s["rows"][1].__setitem__("v_star_at_a", 24.5)),
+    ("v_uniform_a_rises", lambda s: s["rows"][2].__setitem__("v_uniform_at_a", 9.0)),
+    ("sweeps_same_at_every_size", lambda s: s["rows"][2].__setitem__("vi_sweeps", 220)),
+    ("gmres_nearly_constant", lambda s: s["rows"][2].__setitem__("gmres_matvecs", 120)),
+    ("lu_vi_gap_widens", lambda s: s["rows"][2].__setitem__("splu_work", 1.0e4)),
+    ("lu_superlinear", lambda s: s["growth_exponents"].__setitem__("splu_factor_nnz", 0.99)),
+    ("vi_work_linear", lambda s: s["growth_exponents"].__setitem__("vi_storage", 1.1)),
+    ("gmres_work_linear", lambda s: s["growth_exponents"].__setitem__("gmres_work", 1.1)),
+]
+
+
+@pytest.mark.parametrize(("claim", "edit"), FLIPS)
 def test_q5_scale_render_refuses_a_false_claim(results, claim, edit):
     with pytest.raises(ClaimError, match=f"scale:{claim} "):
         scale.render(_flip(results, edit))
 
 
 def test_q5_scale_render_words_follow_the_data(results):
+    before = parse_macros(scale.render(results)["scale_macros.tex"])["ScaleLUOrderWords"]
     r = _flip(results, lambda s: s["growth_exponents"].__setitem__("splu_work", 1.97))
     m = parse_macros(scale.render(r)["scale_macros.tex"])
+    assert before == "comes close (its exponent is within $0.2$ of $3/2$)"  # 1.60
     assert m["ScaleLUOrderWords"] == "does not come close on these grids"
+
+
+def test_q5_scale_every_claim_has_a_flip_test(results):
+    # A new claim in the renderer must come with a case above that makes it false.
+    record = json.loads(scale.render(results)["claims_scale.json"])
+    required = sorted(d["name"] for d in record["claims"] if d["kind"] == "require")
+    worded = sorted(d["name"] for d in record["claims"] if d["kind"] == "choose")
+    assert required == sorted(name for name, _ in FLIPS)
+    assert worded == ["ScaleLUOrderWords"]  # both wordings: test_..._words_follow_the_data
+
+
+def test_q5_scale_gmres_claims_only_where_gmres_ran(results):
+    # Without Krylov rows or a GMRES exponent the two GMRES claims are not made at all.
+    r = copy.deepcopy(results)
+    del r["scale"]["growth_exponents"]["gmres_work"]
+    names = {d["name"] for d in json.loads(scale.render(r)["claims_scale.json"])["claims"]}
+    assert "gmres_work_linear" not in names
