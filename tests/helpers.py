@@ -93,3 +93,19 @@ def parse_macros(tex: str) -> dict[str, str]:
                 raise AssertionError(f"macro \\{m.group(1)} is defined twice")
             out[m.group(1)] = m.group(2)
     return out
+
+
+class StubGenerator(np.random.Generator):
+    """A Generator whose ``random(size)`` returns prescribed uniforms (in order, reshaped).
+
+    Records the sizes asked for, so a test can check how many uniforms a function draws.
+    """
+
+    def __init__(self, values) -> None:
+        super().__init__(np.random.PCG64(0))
+        self.values = np.asarray(values, dtype=float)
+        self.sizes: list[tuple[int, ...]] = []
+
+    def random(self, size=None, dtype=np.float64, out=None):  # noqa: D102
+        self.sizes.append(tuple(np.atleast_1d(size)))
+        return self.values.reshape(size)
