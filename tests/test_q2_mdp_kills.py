@@ -55,8 +55,9 @@ def test_q2_gamma_messages_and_bounds():
 def test_q2_distribution_rows_messages():
     _raises("M contains NaN or infinite entries", check_distribution_rows,
             np.array([[np.nan, 1.0]]), "M")  # fmt: skip
+    # the first negative entry is named, not the first zero nor the first entry below 1
     _raises(f"M must be non-negative, got {_f(-0.25)} at index (1, 0)", check_distribution_rows,
-            np.array([[0.5, 0.5], [-0.25, 1.25]]), "M")  # fmt: skip
+            np.array([[1.0, 0.0], [-0.25, 1.25]]), "M")  # fmt: skip
     _raises(f"M rows must sum to 1, but the row at index (1,) sums to {_f(0.75)}",
             check_distribution_rows, np.array([[0.5, 0.5], [0.25, 0.5]]), "M")  # fmt: skip
     # within the tolerance (1e-9) a row counts as a distribution; beyond it, it does not
@@ -184,6 +185,10 @@ def test_q2_policy_messages():
     _raises("actions must lie in [0, 2), got [0 2]", deterministic_policy, mdp, [0, 2])
     _raises("actions must lie in [0, 2), got [-1  1]", deterministic_policy, mdp, [-1, 1])
     assert_array_equal(deterministic_policy(mdp, np.array([1, 1])), [[0, 1], [0, 1]])
+    # the checked policy is returned as floats, whatever numbers it was given as
+    checked = check_policy(mdp, [[1, 0], [0, 1]])
+    assert checked.dtype == np.float64
+    assert_array_equal(checked, [[1.0, 0.0], [0.0, 1.0]])
     with pytest.raises(ValueError, match=re.escape("pi[s, :] must be non-negative")):
         r_pi(mdp, [[1.5, -0.5], [0.5, 0.5]])
 
