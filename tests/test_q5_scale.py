@@ -137,7 +137,7 @@ def test_q5_deterministic_tables_refuse_a_stochastic_mdp():
         ([[0]], [[0.0, 1.0]], 0.9, "reward must have the shape"),
         ([[0]], [[np.nan]], 0.9, "NaN"),
         ([[0]], [[0.0]], 1.0, "gamma < 1"),
-        ([[0]], [[0.0]], 1.5, r"gamma must lie in \[0, 1\]"),
+        ([[0]], [[0.0]], 1.5, r"gamma must be a number in \[0, 1\]"),
     ],
 )
 def test_q5_fast_vi_refuses_bad_input(nxt, rew, gamma, match):
@@ -191,5 +191,5 @@ def test_q5_sparse_evaluation_refuses_bad_input():
     pi = uniform_policy(mdp)
     with pytest.raises(ValueError, match="method must be 'splu' or 'gmres'"):
         policy_evaluation_sparse(mdp, pi, method="cg")
-    with pytest.raises(ValueError, match=r"gamma must lie in \[0, 1\)"):
+    with pytest.raises(ValueError, match=r"gamma must be a number in \[0, 1\)"):
         policy_evaluation_sparse(mdp.with_gamma(1.0), pi)

@@ -22,6 +22,9 @@ from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from bellman.validation import as_array, as_float, fail
 
 #: Tolerance on the sum of each transition distribution (and of each policy row).
 PROB_ATOL = 1e-9
@@ -33,21 +36,17 @@ def _readonly(a: np.ndarray) -> np.ndarray:
     return a
 
 
-def check_gamma(gamma: Any, *, allow_one: bool = True) -> float:
-    """Return ``gamma`` as a float after checking it lies in ``[0, 1]`` (or ``[0, 1)``)."""
-    try:
-        g = float(gamma)
-    except (TypeError, ValueError):
-        raise ValueError(f"gamma must be a number, got {gamma!r}") from None
-    upper_ok = g <= 1.0 if allow_one else g < 1.0
-    if not (np.isfinite(g) and g >= 0.0 and upper_ok):
-        interval = "[0, 1]" if allow_one else "[0, 1)"
-        raise ValueError(f"gamma must lie in {interval}, got {gamma!r}")
-    return g
+def check_gamma(gamma: Any, *, allow_one: bool = True, name: str = "gamma") -> float:
+    """Return ``gamma`` as a float after checking it lies in ``[0, 1]`` (or ``[0, 1)``).
+
+    A thin alias of :func:`bellman.validation.as_float` (bool and str refused).
+    """
+    return as_float(gamma, name, low=0.0, high=1.0, high_open=not allow_one)
 
 
 def check_distribution_rows(M: np.ndarray, what: str) -> None:
     """Raise ``ValueError`` unless every row along the last axis of ``M`` is a distribution."""
+    M = as_array(M, what, finite=False)
     if not np.all(np.isfinite(M)):
         raise ValueError(f"{what} contains NaN or infinite entries")
     if np.any(M < 0):
@@ -100,6 +99,8 @@ class FiniteMDP:
         gamma = check_gamma(self.gamma)
         P = self.P
         if sp.issparse(P):
+            if P.dtype.kind not in "iuf":
+                raise fail("P", "a sparse matrix of numbers", P)
             P = sp.csr_array(P, dtype=float)
             if P.ndim != 2:
                 raise ValueError(f"a sparse P must be 2-D (S*A, S), got ndim {P.ndim}")
@@ -119,13 +120,13 @@ class FiniteMDP:
                 )
             P.data.setflags(write=False)
         else:
-            P = np.asarray(P, dtype=float)
+            P = as_array(P, "P", finite=False)
             if P.ndim != 3 or P.shape[0] != P.shape[2] or P.shape[0] == 0 or P.shape[1] == 0:
                 raise ValueError(f"P must have shape (S, A, S) with S, A >= 1, got {P.shape}")
             n_s, n_a = P.shape[0], P.shape[1]
             check_distribution_rows(P, "P[s, a, :]")
             P = _readonly(P)
-        R = np.asarray(self.R, dtype=float)
+        R = as_array(self.R, "R", finite=False)
         if R.shape not in ((n_s, n_a), (n_s, n_a, n_s)):
             raise ValueError(
                 f"R must have shape (S, A) = {(n_s, n_a)} or (S, A, S) = {(n_s, n_a, n_s)}, "
@@ -135,19 +136,22 @@ class FiniteMDP:
             raise ValueError("with a sparse P, R must be the (S, A) expected reward")
         if not np.all(np.isfinite(R)):
             raise ValueError("R contains NaN or infinite entries")
-        names = tuple(str(a) for a in self.action_names)
+        names = _names(self.action_names, "action_names", n_a)
         if len(names) != n_a or len(set(names)) != n_a:
             raise ValueError(
                 f"action_names must be {n_a} distinct names, got {self.action_names!r}"
             )
         snames = None
         if self.state_names is not None:
-            snames = tuple(str(s) for s in self.state_names)
+            snames = _names(self.state_names, "state_names", n_s)
             if len(snames) != n_s or len(set(snames)) != n_s:
                 raise ValueError(f"state_names must be {n_s} distinct names")
         term = None
         if self.terminal is not None:
-            term = np.asarray(self.terminal)
+            term = self.terminal
+            if isinstance(term, str | bytes):
+                raise fail("terminal", f"a boolean mask of shape ({n_s},)", term)
+            term = np.asarray(term)
             if term.shape != (n_s,) or term.dtype != bool:
                 raise ValueError(
                     f"terminal must be a boolean mask of shape ({n_s},), got "
@@ -214,20 +218,32 @@ class FiniteMDP:
         return sp.csr_array(self.P.reshape(self.n_states * self.n_actions, self.n_states))
 
 
+def _names(value: Any, name: str, n: int) -> tuple[str, ...]:
+    if isinstance(value, str | bytes) or not isinstance(value, Sequence | np.ndarray):
+        raise fail(name, f"a sequence of {n} distinct strings", value)
+    out = tuple(value)
+    for i, item in enumerate(out):
+        if not isinstance(item, str | np.str_):
+            raise fail(f"{name}[{i}]", "a string", item)
+    return tuple(str(item) for item in out)
+
+
 def _expected_reward(P: Any, R: np.ndarray, n_s: int, n_a: int) -> np.ndarray:
     if R.ndim == 2:
         return R.copy()
     return np.einsum("sat,sat->sa", P, R)
 
 
-def check_policy(mdp: FiniteMDP, pi: Any) -> np.ndarray:
+def check_policy(mdp: FiniteMDP, pi: Any, name: str = "pi") -> np.ndarray:
     """Validate a stochastic policy ``pi[s, a] = pi(a | s)`` of shape ``(S, A)``."""
-    pi = np.asarray(pi, dtype=float)
+    if not isinstance(mdp, FiniteMDP):
+        raise fail("mdp", "a FiniteMDP", mdp)
+    pi = as_array(pi, name, finite=False)
     if pi.shape != (mdp.n_states, mdp.n_actions):
         raise ValueError(
             f"policy must have shape (S, A) = {(mdp.n_states, mdp.n_actions)}, got {pi.shape}"
         )
-    check_distribution_rows(pi, "pi[s, :]")
+    check_distribution_rows(pi, f"{name}[s, :]")
     return pi
 
 
@@ -242,15 +258,21 @@ def policy_from_probabilities(mdp: FiniteMDP, probs: dict[str, float]) -> np.nda
     ``{"north": 0.7, "south": 0.1, "east": 0.1, "west": 0.1}`` is the homework's up-biased
     policy. Unknown names and distributions that do not sum to 1 are refused.
     """
+    if not isinstance(probs, dict):
+        raise fail("probs", "a dict from action name to probability", probs)
     row = np.zeros(mdp.n_actions)
     for name, p in probs.items():
-        row[mdp.action_index(name)] = p
+        if not isinstance(name, str):
+            raise fail("probs key", "an action name (str)", name)
+        row[mdp.action_index(name)] = as_float(p, f"probs[{name!r}]", low=0.0, high=1.0)
     check_distribution_rows(row[None, :], "the action probabilities")
     return np.tile(row, (mdp.n_states, 1))
 
 
 def deterministic_policy(mdp: FiniteMDP, actions: Sequence[int] | np.ndarray) -> np.ndarray:
     """The one-hot policy taking ``actions[s]`` in state ``s``."""
+    if isinstance(actions, str | bytes):
+        raise fail("actions", f"{mdp.n_states} integers", actions)
     actions = np.asarray(actions)
     if actions.shape != (mdp.n_states,) or not np.issubdtype(actions.dtype, np.integer):
         raise ValueError(
@@ -282,3 +304,143 @@ def r_pi(mdp: FiniteMDP, pi: Any) -> np.ndarray:
     """The expected one-step reward under ``pi``: ``r_pi[s] = sum_a pi(a|s) r(s, a)``."""
     pi = check_policy(mdp, pi)
     return np.einsum("sa,sa->s", pi, mdp.expected_reward)
+
+
+# ---- termination: when gamma = 1 is allowed ------------------------------------------------
+
+
+def _support(mdp: FiniteMDP) -> sp.csr_array:
+    """``(S*A, S)`` 0/1 matrix of the transitions that have positive probability."""
+    P = mdp.transition_matrix()
+    out = sp.csr_array(P, copy=True)
+    out.data = (out.data > 0).astype(float)
+    out.eliminate_zeros()
+    return out
+
+
+def improper_states(mdp: FiniteMDP, pi: Any = None) -> np.ndarray:
+    """States from which a terminal state is *not* reached with probability 1.
+
+    With a policy ``pi`` (evaluation): the states of the chain ``P_pi`` that have no path to a
+    terminal state. In a finite chain whose terminal states are absorbing, a state reaches
+    them with probability 1 exactly when it has a path to one (otherwise it belongs to, or
+    leads to, a closed class of non-terminal states), so a backward search from the terminal
+    states decides it.
+
+    Without a policy (control, *every* policy): the states from which *some* policy avoids
+    termination forever. They are the largest set ``W`` of non-terminal states such that every
+    ``s`` in ``W`` has an action whose successors all lie in ``W`` (a policy choosing those
+    actions stays in ``W``); ``W`` is found by removing, until nothing changes, the states
+    every action of which may leave it. A path to a terminal state under *some* action is not
+    enough: a single action that keeps the agent away from it makes a policy improper. When
+    every deterministic policy is proper so is every stochastic one (an improper stochastic
+    policy has a closed non-terminal class, and any action of its support, chosen in each
+    state of that class, stays in it).
+
+    Returns
+    -------
+    numpy.ndarray
+        Sorted indices of the improper states (empty when termination is certain).
+    """
+    n_s, n_a = mdp.n_states, mdp.n_actions
+    term = mdp.terminal if mdp.terminal is not None else np.zeros(n_s, dtype=bool)
+    if pi is not None:
+        Ppi = P_pi(mdp, pi)
+        Ppi = sp.csr_array(Ppi) if not sp.issparse(Ppi) else Ppi
+        back = sp.csr_array((Ppi > 0).T.astype(float))  # s' -> s when P_pi[s, s'] > 0
+        reached = term.copy()
+        frontier = np.flatnonzero(term)
+        while frontier.size:
+            hit = np.asarray(back[frontier].sum(axis=0)).ravel() > 0
+            new = hit & ~reached
+            reached |= new
+            frontier = np.flatnonzero(new)
+        return np.flatnonzero(~reached)
+    support = _support(mdp)
+    inside = ~term
+    while True:
+        # leaves[s*A + a]: action a in s may move outside the current set (or to a terminal).
+        leaves = support @ (~inside).astype(float) > 0
+        stays = ~leaves.reshape(n_s, n_a)
+        new = inside & stays.any(axis=1)
+        if np.array_equal(new, inside):
+            return np.flatnonzero(inside)
+        inside = new
+
+
+def require_termination(mdp: FiniteMDP, pi: Any = None, *, caller: str = "") -> None:
+    """Refuse ``gamma = 1`` unless ``pi`` (or, without ``pi``, every policy) terminates surely.
+
+    Raises
+    ------
+    ValueError
+        Naming ``gamma`` and the first state from which termination is not certain.
+    """
+    if mdp.gamma < 1.0:
+        return
+    bad = improper_states(mdp, pi)
+    if bad.size == 0:
+        return
+    s = int(bad[0])
+    label = f"{s} ({mdp.state_names[s]})" if mdp.state_names else str(s)
+    who = f"{caller}: " if caller else ""
+    if pi is None:
+        raise ValueError(
+            f"{who}gamma = 1 needs every policy to reach a terminal state with probability 1, "
+            f"but from state {label} some policy never does ({bad.size} such states); "
+            "use gamma < 1"
+        )
+    raise ValueError(
+        f"{who}gamma = 1 needs the policy pi to reach a terminal state with probability 1, but "
+        f"from state {label} it never does ({bad.size} such states), so I - P_pi is singular; "
+        "use gamma < 1"
+    )
+
+
+def _solve_nonterminal(mdp: FiniteMDP, Q: Any, b: np.ndarray) -> np.ndarray:
+    """Solve ``(I - Q) x = b`` for a substochastic ``Q`` over the non-terminal states."""
+    n = Q.shape[0]
+    if sp.issparse(Q):
+        return np.asarray(spla.spsolve(sp.csc_array(sp.identity(n) - Q), b), dtype=float)
+    return np.linalg.solve(np.eye(n) - Q, b)
+
+
+def expected_steps(mdp: FiniteMDP, pi: Any) -> np.ndarray:
+    """Expected number of steps to termination under a proper ``pi``, per state (0 if terminal).
+
+    The row sums of the fundamental matrix ``N = (I - Q)^{-1}`` of the absorbing chain, where
+    ``Q`` is ``P_pi`` restricted to the non-terminal states: ``m = N 1``.
+    """
+    require_termination(mdp.with_gamma(1.0), pi, caller="expected_steps")
+    keep = mdp.nonterminal
+    Ppi = P_pi(mdp, pi)
+    Q = Ppi[keep][:, keep] if not sp.issparse(Ppi) else sp.csr_array(Ppi[keep][:, keep])
+    out = np.zeros(mdp.n_states)
+    out[keep] = _solve_nonterminal(mdp, Q, np.ones(int(keep.sum())))
+    return out
+
+
+def max_expected_steps(mdp: FiniteMDP, max_iter: int = 10_000) -> np.ndarray:
+    """``xi(s) = max over policies of the expected number of steps to termination from s``.
+
+    Requires every policy to be proper. ``xi`` solves ``xi(s) = 1 + max_a sum_{s'} P[s, a, s']
+    xi(s')`` on the non-terminal states and is found exactly by policy iteration on that
+    maximization (each step a linear solve; the policy only improves, so it stops).
+    """
+    require_termination(mdp.with_gamma(1.0), None, caller="max_expected_steps")
+    n_s, n_a = mdp.n_states, mdp.n_actions
+    P = mdp.transition_matrix()
+    actions = np.zeros(n_s, dtype=int)
+    for _ in range(max_iter):
+        pi = np.zeros((n_s, n_a))
+        pi[np.arange(n_s), actions] = 1.0
+        xi = expected_steps(mdp, pi)
+        q = (1.0 + np.asarray(P @ xi).reshape(n_s, n_a)) * mdp.nonterminal[:, None]
+        best = q.max(axis=1)
+        current = q[np.arange(n_s), actions]
+        better = q.argmax(axis=1)
+        improve = best > current + 1e-9 * np.maximum(1.0, best)
+        if not improve.any():
+            return xi
+        actions = np.where(improve, better, actions)
+    raise RuntimeError("max_expected_steps: policy iteration did not stop")  # pragma: no cover

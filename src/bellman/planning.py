@@ -25,7 +25,17 @@ import scipy.linalg
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from bellman.mdp import FiniteMDP, P_pi, check_gamma, check_policy, r_pi
+from bellman.mdp import (
+    FiniteMDP,
+    P_pi,
+    check_gamma,
+    check_policy,
+    expected_steps,
+    max_expected_steps,
+    r_pi,
+    require_termination,
+)
+from bellman.validation import as_array, as_bool, as_choice, as_float, as_int, fail
 
 #: Relative/absolute tolerance within which two action values count as tied.
 TIE_ATOL = 1e-9
@@ -75,8 +85,14 @@ class PlanningResult:
     history: np.ndarray | None = field(default=None, repr=False)
 
 
+def _check_mdp(mdp: Any) -> FiniteMDP:
+    if not isinstance(mdp, FiniteMDP):
+        raise fail("mdp", "a FiniteMDP", mdp)
+    return mdp
+
+
 def _check_values(mdp: FiniteMDP, v: Any, name: str = "v") -> np.ndarray:
-    v = np.asarray(v, dtype=float)
+    v = as_array(v, name, finite=False)
     if v.shape != (mdp.n_states,):
         raise ValueError(f"{name} must have shape (S,) = ({mdp.n_states},), got {v.shape}")
     if not np.all(np.isfinite(v)):
@@ -85,15 +101,7 @@ def _check_values(mdp: FiniteMDP, v: Any, name: str = "v") -> np.ndarray:
 
 
 def _check_tolerance(tol: Any, max_iter: Any) -> tuple[float, int]:
-    try:
-        tol_f = float(tol)
-    except (TypeError, ValueError):
-        raise ValueError(f"tol must be a positive number, got {tol!r}") from None
-    if not (np.isfinite(tol_f) and tol_f > 0):
-        raise ValueError(f"tol must be a positive number, got {tol!r}")
-    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
-        raise ValueError(f"max_iter must be a positive integer, got {max_iter!r}")
-    return tol_f, int(max_iter)
+    return as_float(tol, "tol", low=0.0, low_open=True), as_int(max_iter, "max_iter", minimum=1)
 
 
 def q_from_v(mdp: FiniteMDP, v: Any) -> np.ndarray:
@@ -101,7 +109,7 @@ def q_from_v(mdp: FiniteMDP, v: Any) -> np.ndarray:
 
     Sutton & Barto (2018), eq. 4.6. Returns ``(S, A)``; rows of terminal states are 0.
     """
-    v = _check_values(mdp, v)
+    v = _check_values(_check_mdp(mdp), v)
     n_s, n_a = mdp.n_states, mdp.n_actions
     if mdp.is_sparse:
         future = (mdp.P @ v).reshape(n_s, n_a)
@@ -183,13 +191,14 @@ def policy_evaluation(mdp: FiniteMDP, pi: Any, method: str = "auto") -> np.ndarr
         If the system is singular: ``gamma = 1`` on a continuing problem, or a policy that does
         not reach a terminal state with probability 1.
     """
-    if method not in ("auto", "dense", "sparse"):
-        raise ValueError(f"method must be 'auto', 'dense' or 'sparse', got {method!r}")
+    method = as_choice(method, "method", ("auto", "dense", "sparse"))
+    _check_mdp(mdp)
     if mdp.gamma == 1.0 and mdp.terminal is None:
         raise ValueError(
             "gamma = 1 makes I - gamma P_pi singular (P_pi has eigenvalue 1): use gamma < 1, "
             "or mark absorbing terminal states"
         )
+    require_termination(mdp, check_policy(mdp, pi), caller="policy_evaluation")
     A, b = linear_system(mdp, pi)
     use_sparse = method == "sparse" or (method == "auto" and (mdp.is_sparse or mdp.n_states > 2000))
     singular = ValueError(
@@ -221,12 +230,13 @@ def _stopping_threshold(gamma: float, tol: float) -> float:
 
     ``||V_t - V*||_inf <= gamma / (1 - gamma) ||V_t - V_{t-1}||_inf``, so stopping once the
     residual is at most ``tol (1 - gamma) / gamma`` meets ``tol``. For ``gamma = 0`` one sweep
-    is exact; for ``gamma = 1`` there is no such bound and the residual itself is used.
+    is exact. ``gamma = 1`` has no such sup-norm bound: the callers use the episodic bounds
+    below instead.
     """
     if gamma == 0.0:
         return np.inf
     if gamma >= 1.0:
-        return tol
+        raise ValueError("gamma = 1 has no sup-norm contraction bound")  # pragma: no cover
     return tol * (1.0 - gamma) / gamma
 
 
@@ -239,18 +249,40 @@ def iterative_policy_evaluation(
 ) -> PlanningResult:
     """Iterative policy evaluation: ``V_{t+1} = T^pi V_t`` until ``||V_t - v_pi|| <= tol``.
 
-    Sutton & Barto (2018), §4.1 (synchronous sweeps). ``T^pi`` is a gamma-contraction, so the
-    a-posteriori bound of the report's Q5 applies and gives the stopping rule.
+    Sutton & Barto (2018), §4.1 (synchronous sweeps). For ``gamma < 1``, ``T^pi`` is a
+    gamma-contraction, so the a-posteriori bound of the report's Q5 applies and gives the
+    stopping rule ``gamma / (1 - gamma) ||V_t - V_{t-1}||_inf <= tol``.
+
+    ``gamma = 1`` is accepted only when ``pi`` reaches a terminal state with probability 1 from
+    every state (checked on the model; otherwise ``ValueError``). ``T^pi`` is then no
+    sup-norm contraction, and the stopping rule uses the bound that holds for an absorbing
+    chain: with ``Q`` the chain restricted to the non-terminal states, ``v_pi - V_t =
+    (N - I)(V_t - V_{t-1})`` for the fundamental matrix ``N = (I - Q)^{-1}``, so
+    ``||V_t - v_pi||_inf <= (m - 1) ||V_t - V_{t-1}||_inf`` with ``m`` the largest expected
+    number of steps to termination (:func:`bellman.mdp.expected_steps`, the row sums of
+    ``N``). Either way a converged result is within ``tol`` of ``v_pi`` in the sup norm.
 
     Raises
     ------
+    ValueError
+        Bad arguments, or ``gamma = 1`` with a policy that may never terminate.
     ConvergenceError
         If the tolerance is not met within ``max_iter`` sweeps.
     """
-    pi = check_policy(mdp, pi)
+    pi = check_policy(_check_mdp(mdp), pi)
     tol, max_iter = _check_tolerance(tol, max_iter)
     v = np.zeros(mdp.n_states) if v0 is None else _check_values(mdp, v0, "v0").copy()
-    threshold = _stopping_threshold(mdp.gamma, tol)
+    if mdp.gamma >= 1.0:
+        if mdp.terminal is None:
+            raise ValueError(
+                "iterative_policy_evaluation: gamma = 1 needs terminal states that the policy "
+                "reaches with probability 1; this MDP has none: use gamma < 1"
+            )
+        require_termination(mdp, pi, caller="iterative_policy_evaluation")
+        m = float(expected_steps(mdp, pi).max())
+        threshold = np.inf if m <= 1.0 else tol / (m - 1.0)
+    else:
+        threshold = _stopping_threshold(mdp.gamma, tol)
     residuals = []
     for _ in range(max_iter):
         v_new = bellman_expectation(mdp, pi, v)
@@ -320,10 +352,21 @@ def value_iteration(
     ``gamma / (1 - gamma) * ||V_t - V_{t-1}||_inf <= tol`` the result satisfies
     ``||V_t - V*||_inf <= tol``.
 
+    At ``gamma = 1`` (episodic tasks) the MDP must have terminal states that *every* policy
+    reaches with probability 1 (checked on the model by
+    :func:`bellman.mdp.improper_states`; otherwise ``ValueError``). ``T*`` is then a
+    contraction in the weighted norm ``||x||_xi = max_s |x(s)| / xi(s)``, where ``xi(s)`` is
+    the largest expected number of steps to termination over all policies
+    (:func:`bellman.mdp.max_expected_steps`): ``sum_s' P[s,a,s'] xi(s') <= xi(s) - 1``, so the
+    modulus is ``beta = max_s (xi(s) - 1) / xi(s) < 1`` (Bertsekas & Tsitsiklis 1996,
+    Prop. 2.2). The stopping rule is the same a-posteriori bound in that norm, converted to
+    the sup norm: ``max(xi) * beta / (1 - beta) * ||V_t - V_{t-1}||_xi <= tol``. Either way
+    a converged result is within ``tol`` of ``v*`` in the sup norm.
+
     Parameters
     ----------
     mdp
-        The model; ``gamma < 1`` for the guarantee (``gamma = 1``: stop at ``residual <= tol``).
+        The model; ``gamma = 1`` only when every policy terminates surely (see above).
     tol
         Sup-norm accuracy promised for the returned values.
     max_iter
@@ -345,29 +388,49 @@ def value_iteration(
     ------
     ValueError
         If ``tol`` or ``max_iter`` is not positive, or ``gamma = 1`` on a continuing MDP (no
-        terminal states), where ``v*`` need not exist and no stopping rule can be derived.
+        terminal states) or on one where some policy may never terminate, where ``v*`` need
+        not exist and no stopping rule can be derived.
     ConvergenceError
         If the stopping rule is not met within ``max_iter`` sweeps (with the count and residual).
     """
+    _check_mdp(mdp)
     tol, max_iter = _check_tolerance(tol, max_iter)
+    record_history = as_bool(record_history, "record_history")
     if mdp.gamma >= 1.0 and mdp.terminal is None:
         raise ValueError(
             "value_iteration needs gamma < 1 on a continuing MDP (the Q5 bound and the stopping "
             f"rule need a contraction), got gamma = {mdp.gamma}; mark terminal states for "
             "an episodic task"
         )
+    require_termination(mdp, None, caller="value_iteration")
     v = np.zeros(mdp.n_states) if v0 is None else _check_values(mdp, v0, "v0").copy()
-    threshold = _stopping_threshold(mdp.gamma, tol)
+    if mdp.gamma >= 1.0:
+        xi = max_expected_steps(mdp)
+        keep = mdp.nonterminal
+        xi_max = float(xi.max())
+        weight = np.where(keep, 1.0 / np.where(keep, xi, 1.0), 0.0)
+        factor = xi_max * (xi_max - 1.0)  # max(xi) * beta / (1 - beta) with beta = 1 - 1/max xi
+
+        def done(diff: np.ndarray) -> bool:
+            return factor * float(np.max(np.abs(diff) * weight)) <= tol
+
+    else:
+        threshold = _stopping_threshold(mdp.gamma, tol)
+
+        def done(diff: np.ndarray) -> bool:
+            return float(np.max(np.abs(diff))) <= threshold
+
     history = [v] if record_history else None
     residuals = []
     for _ in range(max_iter):
         q = q_from_v(mdp, v)
         v_new = q.max(axis=1)
-        residuals.append(float(np.max(np.abs(v_new - v))))
+        diff = v_new - v
+        residuals.append(float(np.max(np.abs(diff))))
         v = v_new
         if history is not None:
             history.append(v)
-        if residuals[-1] <= threshold:
+        if done(diff):
             q = q_from_v(mdp, v)
             return PlanningResult(
                 v,
@@ -395,9 +458,10 @@ def policy_iteration(mdp: FiniteMDP, max_iter: int = 1000, method: str = "auto")
         ``values`` = v of the final policy; ``residuals[k]`` = sup-norm change of the value
         at improvement step ``k``; ``iterations`` = number of evaluations.
     """
-    check_gamma(mdp.gamma)
-    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
-        raise ValueError(f"max_iter must be a positive integer, got {max_iter!r}")
+    check_gamma(_check_mdp(mdp).gamma)
+    max_iter = as_int(max_iter, "max_iter", minimum=1)
+    method = as_choice(method, "method", ("auto", "dense", "sparse"))
+    require_termination(mdp, None, caller="policy_iteration")
     n_s = mdp.n_states
     actions = np.zeros(n_s, dtype=int)
     v_old = None

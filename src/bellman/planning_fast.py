@@ -37,6 +37,7 @@ from bellman.planning import (
     greedy_mask,
     linear_system,
 )
+from bellman.validation import as_array, as_bool, as_choice, as_int, fail
 
 #: States per block of a sweep: the ``(A, BLOCK)`` work buffer (512 KiB for four actions)
 #: stays in the L2 cache, so the gathered action values never travel to main memory.
@@ -50,8 +51,12 @@ def check_tables(next_state: Any, reward: Any) -> tuple[np.ndarray, np.ndarray]:
     expected and what arrived) for a shape mismatch, a non-integer or out-of-range successor,
     or a non-finite reward.
     """
+    if isinstance(next_state, str | bytes) or next_state is None:
+        raise fail("next_state", "an (S, A) array of integers", next_state)
     nxt = np.asarray(next_state)
-    rew = np.asarray(reward, dtype=float)
+    if nxt.dtype == bool:
+        raise ValueError(f"next_state must hold integers, got dtype {nxt.dtype}")
+    rew = as_array(reward, "reward", finite=False)
     if nxt.ndim != 2 or nxt.shape[0] == 0 or nxt.shape[1] == 0:
         raise ValueError(f"next_state must have shape (S, A) with S, A >= 1, got {nxt.shape}")
     if not np.issubdtype(nxt.dtype, np.integer):
@@ -213,6 +218,7 @@ def value_iteration_deterministic(
     """
     nxt, rew = check_tables(next_state, reward)
     tol, max_iter = _check_tolerance(tol, max_iter)
+    record_history = as_bool(record_history, "record_history")
     g = check_gamma(gamma)
     if g >= 1.0:
         raise ValueError(
@@ -247,7 +253,7 @@ def value_iteration_deterministic(
 
 
 def _check_v(v: Any, n_s: int, name: str) -> np.ndarray:
-    v = np.asarray(v, dtype=float)
+    v = as_array(v, name, finite=False)
     if v.shape != (n_s,):
         raise ValueError(f"{name} must have shape (S,) = ({n_s},), got {v.shape}")
     if not np.all(np.isfinite(v)):
@@ -256,9 +262,7 @@ def _check_v(v: Any, n_s: int, name: str) -> np.ndarray:
 
 
 def _check_block(block: Any) -> int:
-    if isinstance(block, bool) or not isinstance(block, (int, np.integer)) or block < 1:
-        raise ValueError(f"block must be a positive integer, got {block!r}")
-    return int(block)
+    return as_int(block, "block", minimum=1)
 
 
 @dataclass(frozen=True)
@@ -326,6 +330,11 @@ def lu_multiply_adds(L: Any, U: Any) -> int:
     """
     # Column-compressed both (what splu returns, so no copy): entries per column of L from
     # the column pointers, entries per row of U by counting row indices.
+    for name, M in (("L", L), ("U", U)):
+        if not sp.issparse(M) and not isinstance(M, np.ndarray):
+            raise fail(name, "a sparse or dense (n, n) matrix", M)
+        if M.ndim != 2:
+            raise fail(name, "a 2-d (n, n) matrix", M)
     L = sp.csc_array(L)
     U = sp.csc_array(U)
     if L.shape != U.shape or L.shape[0] != L.shape[1]:
@@ -390,8 +399,15 @@ def policy_evaluation_sparse(
     """
     if method not in ("splu", "gmres"):
         raise ValueError(f"method must be 'splu' or 'gmres', got {method!r}")
+    if not isinstance(mdp, FiniteMDP):
+        raise fail("mdp", "a FiniteMDP", mdp)
     g = check_gamma(mdp.gamma, allow_one=False)
     tol, _ = _check_tolerance(tol, 1)
+    restart = as_int(restart, "restart", minimum=1)
+    maxiter = as_int(maxiter, "maxiter", minimum=1)
+    permc_spec = as_choice(
+        permc_spec, "permc_spec", ("NATURAL", "MMD_ATA", "MMD_AT_PLUS_A", "COLAMD")
+    )
     pi = check_policy(mdp, pi)
     A, b = linear_system(mdp, pi)
     A = sp.csc_array(A) if method == "splu" else sp.csr_array(A)

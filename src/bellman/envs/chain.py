@@ -12,18 +12,22 @@ import gymnasium as gym
 import numpy as np
 
 from bellman.mdp import FiniteMDP
+from bellman.validation import as_float, as_int
 
 #: Action indices, in the order of every array and table: left, then right.
 LEFT, RIGHT = 0, 1
 ACTION_NAMES = ("left", "right")
 
 
-def _check_chain(n_states: int, left_reward: float, right_reward: float) -> None:
-    if isinstance(n_states, bool) or not isinstance(n_states, (int, np.integer)) or n_states < 1:
-        raise ValueError(f"n_states must be a positive integer, got {n_states!r}")
-    for name, value in (("left_reward", left_reward), ("right_reward", right_reward)):
-        if not np.isfinite(float(value)):
-            raise ValueError(f"{name} must be a finite number, got {value!r}")
+def _check_chain(
+    n_states: int, left_reward: float, right_reward: float
+) -> tuple[int, float, float]:
+    # 26 real states are named A .. Z (and "end"); a longer chain would need other names.
+    return (
+        as_int(n_states, "n_states", minimum=1, maximum=26),
+        as_float(left_reward, "left_reward"),
+        as_float(right_reward, "right_reward"),
+    )
 
 
 def state_names(n_states: int) -> tuple[str, ...]:
@@ -75,14 +79,12 @@ class ChainEnv(gym.Env):
         right_reward: float = 10.0,
         max_steps: int | None = None,
     ) -> None:
-        _check_chain(n_states, left_reward, right_reward)
-        if max_steps is not None and (
-            isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1
-        ):
-            raise ValueError(f"max_steps must be a positive integer or None, got {max_steps!r}")
-        self.n_states = int(n_states)
-        self.left_reward = float(left_reward)
-        self.right_reward = float(right_reward)
+        n_states, left_reward, right_reward = _check_chain(n_states, left_reward, right_reward)
+        if max_steps is not None:
+            max_steps = as_int(max_steps, "max_steps", minimum=1)
+        self.n_states = n_states
+        self.left_reward = left_reward
+        self.right_reward = right_reward
         self.max_steps = max_steps
         self.observation_space = gym.spaces.Discrete(self.n_states + 1)
         self.action_space = gym.spaces.Discrete(2)
@@ -102,7 +104,7 @@ class ChainEnv(gym.Env):
         """Move one state left or right; leaving the row ends the episode."""
         if self._state is None or self._state == self.n_states:
             raise RuntimeError("call reset() before step() (the episode has ended)")
-        if not self.action_space.contains(action):
+        if isinstance(action, bool | np.bool_) or not self.action_space.contains(action):
             raise ValueError(f"action must be 0 (left) or 1 (right), got {action!r}")
         s = self._state
         reward, terminated = 0.0, False
@@ -131,8 +133,7 @@ def chain_mdp(
     ``P[s, a, s']`` is deterministic; leaving at either end moves to the terminal state (index
     ``n``, value fixed at 0) with the exit reward. Actions are (left, right).
     """
-    _check_chain(n_states, left_reward, right_reward)
-    n = int(n_states)
+    n, left_reward, right_reward = _check_chain(n_states, left_reward, right_reward)
     P = np.zeros((n + 1, 2, n + 1))
     R = np.zeros((n + 1, 2))
     for s in range(n):

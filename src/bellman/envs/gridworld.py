@@ -39,6 +39,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from bellman.mdp import FiniteMDP
+from bellman.validation import as_bool, as_choice, as_float, as_int, fail
 
 ACTIONS: tuple[str, ...] = ("north", "south", "east", "west")
 #: Row and column change of each action, in the order of :data:`ACTIONS`.
@@ -77,31 +78,37 @@ class Gridworld:
     interpretation: str = "in"
 
     def __post_init__(self) -> None:
-        if isinstance(self.size, bool) or not isinstance(self.size, int) or self.size < 2:
-            raise ValueError(f"size must be an integer >= 2, got {self.size!r}")
-        if self.interpretation not in INTERPRETATIONS:
-            raise ValueError(
-                f"interpretation must be one of {INTERPRETATIONS}, got {self.interpretation!r}"
-            )
+        # Checked and stored in canonical types (int, float, tuple of int), numpy ones alike.
+        object.__setattr__(self, "size", as_int(self.size, "size", minimum=2))
+        object.__setattr__(
+            self,
+            "interpretation",
+            as_choice(self.interpretation, "interpretation", INTERPRETATIONS),
+        )
+        for name in ("reward_a", "reward_b", "off_board"):
+            object.__setattr__(self, name, as_float(getattr(self, name), name))
         for name in ("a", "a_prime", "b", "b_prime"):
-            cell = getattr(self, name)
-            self._check_cell(cell, name)
+            object.__setattr__(self, name, self._check_cell(getattr(self, name), name))
         if self.a == self.b:
             raise ValueError(f"A and B must be different cells, both are {self.a}")
 
-    def _check_cell(self, cell: Cell, name: str = "cell") -> None:
+    def _check_cell(self, cell: Cell, name: str = "cell") -> Cell:
+        """``cell`` as a tuple of two ints inside the grid (never floats, bools or strings)."""
+        expected = f"a (row, col) cell of two integers inside the {self.size}x{self.size} grid"
+        if isinstance(cell, np.ndarray):
+            cell = tuple(cell.tolist()) if cell.ndim == 1 else cell
         ok = (
-            isinstance(cell, tuple)
+            isinstance(cell, tuple | list)
             and len(cell) == 2
-            and all(isinstance(x, (int, np.integer)) for x in cell)
+            and all(
+                isinstance(x, int | np.integer) and not isinstance(x, bool | np.bool_) for x in cell
+            )
             and 0 <= cell[0] < self.size
             and 0 <= cell[1] < self.size
         )
         if not ok:
-            raise ValueError(
-                f"{name} must be a (row, col) cell inside the {self.size}x{self.size} "
-                f"grid, got {cell!r}"
-            )
+            raise fail(name, expected, cell)
+        return (int(cell[0]), int(cell[1]))
 
     @property
     def n_states(self) -> int:
@@ -110,15 +117,13 @@ class Gridworld:
 
     def state(self, cell: Cell) -> int:
         """State index ``s = n * row + col`` of a cell."""
-        cell = tuple(int(x) for x in cell)  # type: ignore[assignment]
-        self._check_cell(cell)
+        cell = self._check_cell(cell)
         return cell[0] * self.size + cell[1]
 
     def cell(self, s: int) -> Cell:
         """Cell ``(row, col)`` of a state index."""
-        if not 0 <= int(s) < self.n_states:
-            raise ValueError(f"state must lie in [0, {self.n_states}), got {s!r}")
-        return divmod(int(s), self.size)
+        s = as_int(s, "state", minimum=0, maximum=self.n_states - 1)
+        return divmod(s, self.size)
 
     @staticmethod
     def action_index(action: str | int) -> int:
@@ -127,14 +132,17 @@ class Gridworld:
             if action not in ACTIONS:
                 raise ValueError(f"unknown action {action!r}; known actions are {list(ACTIONS)}")
             return ACTIONS.index(action)
-        if isinstance(action, (int, np.integer)) and 0 <= action < len(ACTIONS):
+        if (
+            isinstance(action, int | np.integer)
+            and not isinstance(action, bool | np.bool_)
+            and 0 <= action < len(ACTIONS)
+        ):
             return int(action)
         raise ValueError(f"unknown action {action!r}; known actions are {list(ACTIONS)}")
 
     def step(self, cell: Cell, action: str | int) -> tuple[Cell, float]:
         """The deterministic move: ``(next cell, reward)`` for ``action`` taken in ``cell``."""
-        cell = tuple(int(x) for x in cell)  # type: ignore[assignment]
-        self._check_cell(cell)
+        cell = self._check_cell(cell)
         a = self.action_index(action)
         if self.interpretation == "in":
             if cell == self.a:
@@ -180,6 +188,8 @@ class Gridworld:
         Dense ``P[s, a, s']`` by default; sparse ``(S*A, S)`` when ``sparse`` is true or, when
         ``sparse`` is ``None``, for grids of more than 2000 cells.
         """
+        if sparse is not None:
+            sparse = as_bool(sparse, "sparse")
         nxt, rew = self.tables()
         n_s, n_a = self.n_states, len(ACTIONS)
         if sparse is None:
@@ -197,7 +207,9 @@ class Gridworld:
 
     def grid(self, values: np.ndarray) -> np.ndarray:
         """Reshape ``(S,)`` state values into the ``(n, n)`` grid, ``[row][col]``."""
+        if isinstance(values, str | bytes) or values is None:
+            raise fail("values", f"an array of {self.n_states} values", values)
         values = np.asarray(values)
-        if values.shape[0] != self.n_states:
+        if values.ndim == 0 or values.shape[0] != self.n_states:
             raise ValueError(f"expected {self.n_states} values, got shape {values.shape}")
         return values.reshape((self.size, self.size) + values.shape[1:])

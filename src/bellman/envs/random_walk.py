@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from bellman.mdp import FiniteMDP
+from bellman.validation import as_array, as_float, as_int, fail
 
 #: Action indices of the model (:meth:`RandomWalk.to_mdp`): left, then right.
 LEFT, RIGHT = 0, 1
@@ -42,8 +43,10 @@ class Episode:
     rewards: np.ndarray
 
     def __post_init__(self) -> None:
+        if isinstance(self.states, str | bytes) or self.states is None:
+            raise fail("states", "a 1-d array of integer states", self.states)
         states = np.asarray(self.states)
-        rewards = np.asarray(self.rewards, dtype=float)
+        rewards = as_array(self.rewards, "rewards", ndim=1)
         if states.ndim != 1 or rewards.ndim != 1 or states.shape[0] != rewards.shape[0] + 1:
             raise ValueError(
                 "an episode needs T + 1 states and T rewards, got "
@@ -51,6 +54,8 @@ class Episode:
             )
         if not np.issubdtype(states.dtype, np.integer):
             raise ValueError(f"states must be integers, got dtype {states.dtype}")
+        if states.size and states.min() < 0:
+            raise ValueError(f"states must be non-negative indices, got {int(states.min())}")
         object.__setattr__(self, "states", _readonly(states))
         object.__setattr__(self, "rewards", _readonly(rewards))
 
@@ -106,12 +111,16 @@ class RandomWalk:
 
     def __post_init__(self) -> None:
         n = self.n_states
-        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1 or n % 2 == 0:
-            raise ValueError(f"n_states must be a positive odd integer, got {n!r}")
+        if (
+            isinstance(n, bool | np.bool_)
+            or not isinstance(n, int | np.integer)
+            or n < 1
+            or n % 2 == 0
+        ):
+            raise fail("n_states", "a positive odd integer", n)
+        object.__setattr__(self, "n_states", int(n))
         for name in ("left_reward", "right_reward"):
-            value = getattr(self, name)
-            if not np.isfinite(float(value)):
-                raise ValueError(f"{name} must be a finite number, got {value!r}")
+            object.__setattr__(self, name, as_float(getattr(self, name), name))
 
     @property
     def gamma(self) -> float:
@@ -142,10 +151,7 @@ class RandomWalk:
         if not isinstance(rng, np.random.Generator):
             raise ValueError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
         s0 = self.start if start is None else start
-        if isinstance(s0, bool) or not isinstance(s0, (int, np.integer)):
-            raise ValueError(f"start must be an integer state, got {start!r}")
-        if not 0 <= s0 < self.n_states:
-            raise ValueError(f"start must lie in [0, {self.n_states}), got {s0}")
+        s0 = as_int(s0, "start", minimum=0, maximum=self.n_states - 1)
         n = self.n_states
         path = [np.array([s0])]
         position = int(s0)
@@ -167,8 +173,7 @@ class RandomWalk:
 
     def episodes(self, rng: np.random.Generator, count: int, start: int | None = None) -> list:
         """``count`` episodes drawn one after the other with the same ``rng``."""
-        if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 0:
-            raise ValueError(f"count must be a non-negative integer, got {count!r}")
+        count = as_int(count, "count", minimum=0)
         return [self.episode(rng, start) for _ in range(count)]
 
     def to_mdp(self) -> FiniteMDP:

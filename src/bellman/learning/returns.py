@@ -19,12 +19,13 @@ from typing import Any
 import numpy as np
 
 from bellman.mdp import check_gamma
+from bellman.validation import as_array, as_int, as_probability
 
 
 def check_episode_arrays(rewards: Any, values: Any) -> tuple[np.ndarray, np.ndarray]:
     """Return ``rewards`` ``(T,)`` and ``values`` ``(T + 1,)`` as float arrays, validated."""
-    r = np.asarray(rewards, dtype=float)
-    v = np.asarray(values, dtype=float)
+    r = as_array(rewards, "rewards")
+    v = as_array(values, "values")
     if r.ndim != 1 or v.ndim != 1 or v.shape[0] != r.shape[0] + 1:
         raise ValueError(
             "expected rewards of shape (T,) and values of shape (T + 1,), got "
@@ -35,22 +36,14 @@ def check_episode_arrays(rewards: Any, values: Any) -> tuple[np.ndarray, np.ndar
     return r, v
 
 
-def check_n(n: Any) -> int:
+def check_n(n: Any, name: str = "n") -> int:
     """Return the number of steps ``n`` after checking it is an integer ``>= 1``."""
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ValueError(f"n must be an integer >= 1, got {n!r}")
-    return int(n)
+    return as_int(n, name, minimum=1)
 
 
-def check_lambda(lam: Any) -> float:
+def check_lambda(lam: Any, name: str = "lambda") -> float:
     """Return ``lam`` as a float after checking it lies in ``[0, 1]``."""
-    try:
-        x = float(lam)
-    except (TypeError, ValueError):
-        raise ValueError(f"lambda must be a number, got {lam!r}") from None
-    if not (np.isfinite(x) and 0.0 <= x <= 1.0):
-        raise ValueError(f"lambda must lie in [0, 1], got {lam!r}")
-    return x
+    return as_probability(lam, name)
 
 
 def n_step_return(rewards: Any, values: Any, n: int, gamma: float = 1.0) -> np.ndarray:
@@ -121,7 +114,7 @@ def lambda_weights(lam: float, horizon: int) -> np.ndarray:
         ``(horizon,)``, entry ``n - 1`` is :math:`a_n`.
     """
     lam = check_lambda(lam)
-    H = check_n(horizon)
+    H = check_n(horizon, "horizon")
     powers = lam ** np.arange(H, dtype=float)
     weights = (1.0 - lam) * powers
     weights[-1] = powers[-1]

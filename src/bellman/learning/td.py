@@ -26,29 +26,30 @@ import numpy as np
 
 from bellman.learning.returns import check_lambda, check_n, lambda_return
 from bellman.mdp import check_gamma
+from bellman.validation import as_array, as_bool, as_float, fail
 
 
 def _check_alpha(alpha: Any) -> float:
-    try:
-        a = float(alpha)
-    except (TypeError, ValueError):
-        raise ValueError(f"alpha must be a number, got {alpha!r}") from None
-    if not (np.isfinite(a) and a >= 0.0):
-        raise ValueError(f"alpha must be a finite number >= 0, got {alpha!r}")
-    return a
+    return as_float(alpha, "alpha", low=0.0)
 
 
 def _check_episode(values: Any, states: Any, rewards: Any) -> tuple[np.ndarray, ...]:
-    V = np.array(values, dtype=float, copy=True)
+    V = as_array(values, "values")
+    if isinstance(states, str | bytes) or states is None:
+        raise fail("states", "a 1-d array of integer states", states)
     s = np.asarray(states)
-    r = np.asarray(rewards, dtype=float)
+    r = as_array(rewards, "rewards")
     if V.ndim != 1:
         raise ValueError(f"values must be a 1-D table, got shape {V.shape}")
     if s.ndim != 1 or r.ndim != 1 or s.shape[0] != r.shape[0] + 1:
         raise ValueError(
             f"an episode needs T + 1 states and T rewards, got {s.shape} and {r.shape}"
         )
-    if not np.issubdtype(s.dtype, np.integer) or np.any((s < 0) | (s >= V.shape[0])):
+    if (
+        s.dtype == bool
+        or not np.issubdtype(s.dtype, np.integer)
+        or np.any((s < 0) | (s >= V.shape[0]))
+    ):
         raise ValueError(f"states must be integers in [0, {V.shape[0]}), got {s}")
     if np.any(s[:-1] == s[-1]):
         raise ValueError(f"the last state S_T = {s[-1]} (terminal) is visited before time T")
@@ -154,6 +155,7 @@ def offline_lambda_return_episode(
     """
     V, s, r = _check_episode(values, states, rewards)
     alpha = _check_alpha(alpha)
+    sequential = as_bool(sequential, "sequential")
     G = lambda_return(r, V[s], lam, gamma)
     if not sequential:
         increment = np.zeros_like(V)
@@ -191,6 +193,7 @@ def td_lambda_episode(
     """
     V, s, r = _check_episode(values, states, rewards)
     lam, alpha, gamma = check_lambda(lam), _check_alpha(alpha), check_gamma(gamma)
+    online = as_bool(online, "online")
     frozen = V.copy()
     increment = np.zeros_like(V)
     z = np.zeros_like(V)
@@ -248,8 +251,27 @@ class EpisodeBatch:
 
 def pad_episodes(episodes: Sequence[Any]) -> EpisodeBatch:
     """Stack episodes (objects with ``states`` ``(T + 1,)`` and ``rewards`` ``(T,)``)."""
+    if isinstance(episodes, str | bytes) or not isinstance(episodes, Sequence):
+        raise fail("episodes", "a sequence of episodes", episodes)
     if len(episodes) == 0:
         raise ValueError("pad_episodes needs at least one episode")
+    for i, ep in enumerate(episodes):
+        if not (hasattr(ep, "states") and hasattr(ep, "rewards")):
+            raise fail(f"episodes[{i}]", "an episode with states and rewards", ep)
+        st, rw = np.asarray(ep.states), np.asarray(ep.rewards)
+        if (
+            st.ndim != 1
+            or rw.ndim != 1
+            or st.shape[0] != rw.shape[0] + 1
+            or st.dtype == bool
+            or not np.issubdtype(st.dtype, np.integer)
+            or rw.dtype.kind not in "iuf"
+            or not np.all(np.isfinite(rw))
+        ):
+            raise ValueError(
+                f"episodes[{i}] needs T + 1 integer states and T finite rewards, got "
+                f"{st.dtype} {st.shape} states and {rw.dtype} {rw.shape} rewards"
+            )
     lengths = np.array([np.asarray(ep.rewards).shape[0] for ep in episodes], dtype=np.int64)
     L = int(lengths.max())
     states = np.empty((len(episodes), L + 1), dtype=np.int64)
@@ -263,8 +285,10 @@ def pad_episodes(episodes: Sequence[Any]) -> EpisodeBatch:
 
 
 def _check_batch(V: Any, batch: EpisodeBatch, alphas: Any) -> tuple[np.ndarray, np.ndarray]:
-    V = np.array(V, dtype=float, copy=True)
-    alphas = np.asarray(alphas, dtype=float)
+    if not isinstance(batch, EpisodeBatch):
+        raise fail("batch", "an EpisodeBatch (from pad_episodes)", batch)
+    V = as_array(V, "V")
+    alphas = as_array(alphas, "alphas", ndim=1, finite=False)
     B = batch.states.shape[0]
     if V.ndim != 3 or V.shape[0] != B or alphas.shape != (V.shape[1],):
         raise ValueError(
@@ -273,6 +297,11 @@ def _check_batch(V: Any, batch: EpisodeBatch, alphas: Any) -> tuple[np.ndarray, 
         )
     if np.any(~np.isfinite(alphas) | (alphas < 0)):
         raise ValueError(f"alphas must be finite and >= 0, got {alphas}")
+    if batch.states.size and (batch.states.min() < 0 or batch.states.max() >= V.shape[2]):
+        raise ValueError(
+            f"batch.states must be integers in [0, {V.shape[2]}) (the states of V), got "
+            f"{int(batch.states.min())} .. {int(batch.states.max())}"
+        )
     terminal_values = V[np.arange(B), :, batch.states[:, -1]]
     if np.any(terminal_values != 0.0):
         raise ValueError("the terminal state's value must be 0 in every run")
