@@ -228,7 +228,7 @@ def test_q6_renderer_writes_every_table_and_macro(fragment):
     ("field", "value", "match"),
     [
         ("gamma", 1.0, r"gamma must be a number in \[0, 1\)"),
-        ("n_starts", 0, "n_starts must lie in"),
+        ("n_starts", 0, r"n_starts must be an integer in \[1, 25\]"),
         ("horizon", 0, "horizon must be a positive integer"),
         ("interpretations", ("enter",), "must start with the main one"),
     ],

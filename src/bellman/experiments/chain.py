@@ -19,6 +19,7 @@ from bellman.envs.chain import ACTION_NAMES, ChainEnv, chain_mdp, state_names
 from bellman.learning.q_learning import epsilon_greedy, q_learning_update
 from bellman.learning.schedules import Constant, InverseTimeDecay, Schedule
 from bellman.planning import value_iteration
+from bellman.validation import as_float, as_int, fail
 
 #: Second word of the agent's seed, so the agent's and the environment's streams differ.
 AGENT_STREAM = 7_4771
@@ -50,12 +51,21 @@ class ChainConfig:
     """Seeds the environment (``reset(seed=...)``) and the agent's generator."""
 
     def __post_init__(self) -> None:
-        for what in ("n_episodes", "max_steps"):
-            v = getattr(self, what)
-            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-                raise ValueError(f"{what} must be a positive integer, got {v!r}")
-        if not 0.0 <= float(self.gamma) < 1.0:
-            raise ValueError(f"gamma must lie in [0, 1), got {self.gamma}")
+        # Checked, then stored in canonical types (numpy numbers become int/float).
+        checked = {
+            "n_states": as_int(self.n_states, "n_states", minimum=1, maximum=26),
+            "left_reward": as_float(self.left_reward, "left_reward"),
+            "right_reward": as_float(self.right_reward, "right_reward"),
+            "gamma": as_float(self.gamma, "gamma", low=0.0, high=1.0, high_open=True),
+            "n_episodes": as_int(self.n_episodes, "n_episodes", minimum=1),
+            "max_steps": as_int(self.max_steps, "max_steps", minimum=1),
+            "seed": as_int(self.seed, "seed", minimum=0),
+        }
+        for name in ("alpha", "epsilon"):
+            if not isinstance(getattr(self, name), Schedule):
+                raise fail(name, "a Schedule (bellman.learning.schedules)", getattr(self, name))
+        for name, value in checked.items():
+            object.__setattr__(self, name, value)
 
     def to_dict(self) -> dict[str, Any]:
         """The configuration as plain data."""

@@ -37,6 +37,7 @@ from bellman.planning import (
     policy_iteration,
     value_iteration,
 )
+from bellman.validation import as_array, as_choice, as_float, as_float_sequence, as_int, fail
 
 
 @dataclass(frozen=True)
@@ -61,17 +62,33 @@ class OptimalGridworldConfig:
     """Seed of the generator that draws the start cells."""
 
     def __post_init__(self) -> None:
-        check_gamma(self.gamma, allow_one=False)
-        for g in self.bound_gammas:
-            check_gamma(g, allow_one=False)
-        if not self.interpretations or self.interpretations[0] != "in":
+        # Checked, then stored in canonical types (numpy numbers become int/float).
+        checked: dict[str, Any] = {
+            "gamma": check_gamma(self.gamma, allow_one=False),
+            "bound_gammas": as_float_sequence(
+                self.bound_gammas, "bound_gammas", low=0.0, high=1.0, high_open=True, unique=True
+            ),
+            "tol": as_float(self.tol, "tol", low=0.0, low_open=True),
+            "max_iter": as_int(self.max_iter, "max_iter", minimum=1),
+            "n_starts": as_int(self.n_starts, "n_starts", minimum=1, maximum=25),
+            "horizon": as_int(self.horizon, "horizon", minimum=1),
+            "seed": as_int(self.seed, "seed", minimum=0),
+        }
+        interps = self.interpretations
+        if isinstance(interps, str) or not isinstance(interps, tuple | list):
+            raise fail("interpretations", "a tuple of 'in' and 'enter'", interps)
+        interps = tuple(
+            as_choice(x, f"interpretations[{i}]", ("in", "enter")) for i, x in enumerate(interps)
+        )
+        if not interps or interps[0] != "in":
             raise ValueError(
                 f"interpretations must start with the main one 'in', got {self.interpretations!r}"
             )
-        if not 1 <= self.n_starts <= 25:
-            raise ValueError(f"n_starts must lie in [1, 25], got {self.n_starts!r}")
-        if self.horizon < 1:
-            raise ValueError(f"horizon must be a positive integer, got {self.horizon!r}")
+        if len(set(interps)) != len(interps):
+            raise ValueError(f"interpretations must not repeat a value, got {interps!r}")
+        checked["interpretations"] = interps
+        for name, value in checked.items():
+            object.__setattr__(self, name, value)
 
 
 @dataclass(frozen=True)
@@ -309,6 +326,8 @@ def closed_form_values(world: Gridworld, gamma: float) -> ClosedForm:
     ClosedForm
         The ``(n, n)`` values, the step counts, the worths ``W_T`` and the chosen targets.
     """
+    if not isinstance(world, Gridworld):
+        raise fail("world", "a Gridworld", world)
     gamma = check_gamma(gamma, allow_one=False)
     special = _special(world)
     cells = {cell for cell, _, _ in special.values()}
@@ -375,9 +394,15 @@ def optimal_trajectory(
     mask (north, then south, east, west on ties); the move is the environment's own
     :meth:`~bellman.envs.gridworld.Gridworld.step`.
     """
+    if not isinstance(world, Gridworld):
+        raise fail("world", "a Gridworld", world)
     actions = greedy_action(mask)
-    flat_v = np.asarray(v_star, dtype=float).ravel()
-    cell = (int(start[0]), int(start[1]))
+    flat_v = as_array(v_star, "v_star").ravel()
+    if flat_v.shape != (world.n_states,):
+        raise ValueError(f"v_star must hold {world.n_states} values, got {flat_v.size}")
+    gamma = check_gamma(gamma)
+    horizon = as_int(horizon, "horizon", minimum=0)
+    cell = world._check_cell(start, "start")
     cells, names, rewards = [cell], [], []
     for _ in range(horizon):
         a = int(actions[world.state(cell)])
@@ -393,7 +418,10 @@ def optimal_trajectory(
 
 def draw_starts(n_cells: int, size: int, n_starts: int, seed: int) -> list[Cell]:
     """``n_starts`` distinct start cells drawn uniformly with ``default_rng(seed)``."""
-    rng = np.random.default_rng(seed)
+    n_cells = as_int(n_cells, "n_cells", minimum=1)
+    size = as_int(size, "size", minimum=1)
+    n_starts = as_int(n_starts, "n_starts", minimum=0, maximum=n_cells)
+    rng = np.random.default_rng(as_int(seed, "seed", minimum=0))
     states = rng.choice(n_cells, size=n_starts, replace=False)
     return [tuple(int(x) for x in divmod(int(s), size)) for s in states]  # type: ignore[misc]
 
@@ -410,6 +438,8 @@ def vi_errors(
     Returns the errors ``(T + 1,)`` for ``t = 0 .. T`` and the residuals
     ``||V_t - V_{t-1}||_inf`` ``(T,)`` for ``t = 1 .. T`` (the stopping rule's input).
     """
+    if not isinstance(world, Gridworld):
+        raise fail("world", "a Gridworld", world)
     mdp = world.to_mdp(gamma)
     v_ref = policy_iteration(mdp).values
     vi = value_iteration(mdp, tol=tol, max_iter=max_iter, record_history=True)
@@ -419,6 +449,8 @@ def vi_errors(
 
 def run(config: OptimalGridworldConfig = OptimalGridworldConfig()) -> OptimalGridworldResult:
     """Solve the gridworld optimally in both readings; trajectories, error curves, closed forms."""
+    if not isinstance(config, OptimalGridworldConfig):
+        raise fail("config", "an OptimalGridworldConfig", config)
     size = Gridworld().size
     starts = draw_starts(size * size, size, config.n_starts, config.seed)
     solved = {}

@@ -15,6 +15,7 @@ import numpy as np
 from bellman.envs.gridworld import ACTIONS, Gridworld
 from bellman.mdp import (
     FiniteMDP,
+    check_gamma,
     deterministic_policy,
     policy_from_probabilities,
     uniform_policy,
@@ -26,6 +27,7 @@ from bellman.planning import (
     policy_evaluation,
     policy_from_mask,
 )
+from bellman.validation import as_choice, as_float, as_float_sequence, fail
 
 
 @dataclass(frozen=True)
@@ -42,6 +44,27 @@ class PolicyEvaluationConfig:
     """Cell at which the recursion is written out term by term (the centre)."""
     gammas: tuple[float, ...] = (0.5, 0.9, 0.99)
     """Discount factors of the sensitivity study."""
+
+    def __post_init__(self) -> None:
+        # The gridworld never ends, so gamma = 1 is refused here (no value would exist).
+        gamma = check_gamma(self.gamma, allow_one=False)
+        probs = self.up_probabilities
+        if not isinstance(probs, dict):
+            raise fail("up_probabilities", "a dict from action name to probability", probs)
+        checked_probs = {}
+        for name, p in probs.items():
+            as_choice(name, "up_probabilities key", ACTIONS)
+            checked_probs[name] = as_float(p, f"up_probabilities[{name!r}]", low=0.0, high=1.0)
+        if abs(sum(checked_probs.values()) - 1.0) > 1e-9:
+            raise ValueError(f"up_probabilities must sum to 1, got {sum(checked_probs.values())!r}")
+        cell = Gridworld()._check_cell(self.check_cell, "check_cell")
+        gammas = as_float_sequence(
+            self.gammas, "gammas", low=0.0, high=1.0, high_open=True, unique=True
+        )
+        object.__setattr__(self, "gamma", gamma)
+        object.__setattr__(self, "up_probabilities", checked_probs)
+        object.__setattr__(self, "check_cell", cell)
+        object.__setattr__(self, "gammas", gammas)
 
 
 def toward_a_policy(world: Gridworld, mdp: FiniteMDP) -> np.ndarray:
@@ -99,6 +122,8 @@ def recursion_terms(
 
 def run(config: PolicyEvaluationConfig = PolicyEvaluationConfig()) -> dict[str, Any]:
     """Run the Q3 study; arrays are ``[row][col]`` grids."""
+    if not isinstance(config, PolicyEvaluationConfig):
+        raise fail("config", "a PolicyEvaluationConfig", config)
     world = Gridworld(interpretation="in")
     world_enter = Gridworld(interpretation="enter")
     mdp = world.to_mdp(config.gamma)

@@ -29,6 +29,15 @@ from bellman.learning.td import (
     offline_lambda_return_batch,
     pad_episodes,
 )
+from bellman.validation import (
+    as_array,
+    as_choice,
+    as_float,
+    as_float_sequence,
+    as_int,
+    as_int_sequence,
+    fail,
+)
 
 #: The step sizes of both RMS studies: the textbook's grid 0, 0.1, ..., 1 refined, with
 #: extra points below 0.1 where the best step size of large n and lambda lies.
@@ -41,6 +50,32 @@ DEFAULT_ALPHAS: tuple[float, ...] = (
 def key(x: float) -> str:
     """The JSON key of a parameter value: ``f"{x:g}"`` (``0.975 -> "0.975"``, ``1.0 -> "1"``)."""
     return f"{float(x):g}"
+
+
+def _store(obj: Any, **checked: Any) -> None:
+    """Store checked values (canonical types) on a frozen dataclass."""
+    for name, value in checked.items():
+        object.__setattr__(obj, name, value)
+
+
+def _odd_states(n: Any) -> int:
+    n = as_int(n, "n_states", minimum=1)
+    if n % 2 == 0:
+        raise fail("n_states", "a positive odd integer", n)
+    return n
+
+
+def _keyed_floats(values: Any, name: str) -> tuple[float, ...]:
+    """Numbers in ``[0, 1]``, distinct, and distinct as JSON keys (``f"{x:g}"``) too."""
+    out = as_float_sequence(values, name, low=0.0, high=1.0, unique=True)
+    keys = [key(x) for x in out]
+    if len(set(keys)) != len(keys):
+        dup = next(k for k in keys if keys.count(k) > 1)
+        raise ValueError(
+            f"{name} must differ in their first 6 significant digits (their JSON keys), "
+            f"got two values written {dup!r}"
+        )
+    return out
 
 
 @dataclass(frozen=True)
@@ -60,7 +95,19 @@ class RandomWalkConfig:
     lambdas: tuple[float, ...] = (0.0, 0.4, 0.8, 0.9, 0.95, 0.975, 0.99, 1.0)
     """The lambda of the offline lambda-return study (Figure 12.3)."""
     alphas: tuple[float, ...] = DEFAULT_ALPHAS
-    """Step sizes, the same for every n and lambda."""
+    """Step sizes in ``[0, 1]``, the same for every n and lambda."""
+
+    def __post_init__(self) -> None:
+        _store(
+            self,
+            n_states=_odd_states(self.n_states),
+            n_runs=as_int(self.n_runs, "n_runs", minimum=1),
+            n_episodes=as_int(self.n_episodes, "n_episodes", minimum=1),
+            seed=as_int(self.seed, "seed", minimum=0),
+            ns=as_int_sequence(self.ns, "ns", minimum=1, unique=True),
+            lambdas=_keyed_floats(self.lambdas, "lambdas"),
+            alphas=_keyed_floats(self.alphas, "alphas"),
+        )
 
     def walk(self) -> RandomWalk:
         """The walk studied: ``n_states`` states, rewards -1 (left exit) and +1 (right exit)."""
@@ -109,6 +156,7 @@ class RandomWalkResult:
 
 def episode_batches(config: RandomWalkConfig) -> list[EpisodeBatch]:
     """The studies' episodes: batch ``e`` holds episode ``e`` of every run (seeded per run)."""
+    _check_config(config, RandomWalkConfig)
     walk = config.walk()
     seeds = np.random.SeedSequence(config.seed).spawn(config.n_runs)
     per_run = [walk.episodes(np.random.default_rng(s), config.n_episodes) for s in seeds]
@@ -139,6 +187,7 @@ def rms_study(
 
 def run(config: RandomWalkConfig = RandomWalkConfig()) -> RandomWalkResult:
     """Run the n-step TD study and the offline lambda-return study on the same episodes."""
+    _check_config(config, RandomWalkConfig)
     batches = episode_batches(config)
     lengths = np.concatenate([b.lengths for b in batches])
     return RandomWalkResult(
@@ -176,6 +225,28 @@ class BiasVarianceConfig:
     estimates: tuple[str, ...] = field(default=("zero", "perturbed", "true"))
     """Fixed estimates V: "zero" (V = 0, where learning starts), "perturbed" (v_pi plus a fixed
     seeded error), "true" (V = v_pi exactly: every return is unbiased)."""
+
+    def __post_init__(self) -> None:
+        est = self.estimates
+        if isinstance(est, str) or not isinstance(est, tuple | list) or not est:
+            raise fail("estimates", "a non-empty tuple of 'zero', 'perturbed', 'true'", est)
+        est = tuple(
+            as_choice(e, f"estimates[{i}]", ("zero", "perturbed", "true"))
+            for i, e in enumerate(est)
+        )
+        if len(set(est)) != len(est):
+            raise ValueError(f"estimates must not repeat a value, got {est!r}")
+        _store(
+            self,
+            n_states=_odd_states(self.n_states),
+            # The variances are sample variances (ddof = 1): two samples at least.
+            n_samples=as_int(self.n_samples, "n_samples", minimum=2),
+            seed=as_int(self.seed, "seed", minimum=0),
+            ns=as_int_sequence(self.ns, "ns", minimum=1, unique=True),
+            lambdas=_keyed_floats(self.lambdas, "lambdas"),
+            noise_scale=as_float(self.noise_scale, "noise_scale", low=0.0),
+            estimates=est,
+        )
 
 
 @dataclass(frozen=True)
@@ -252,6 +323,17 @@ def start_returns(
     same bits. ``V`` is ``(S,)`` with terminal entry 0. Returns ``(B, len(ns))`` and
     ``(B, len(lambdas))``.
     """
+    if not isinstance(batch, EpisodeBatch):
+        raise fail("batch", "an EpisodeBatch (from pad_episodes)", batch)
+    V = as_array(V, "V", ndim=1)
+    if batch.states.max() >= V.size or V[batch.states[:, -1]].any():
+        raise ValueError(
+            f"V must cover every state of the batch (0 .. {int(batch.states.max())}) and be 0 "
+            f"at the terminal state, got {V.size} values"
+        )
+    ns = as_int_sequence(ns, "ns", minimum=1)
+    lambdas = as_float_sequence(lambdas, "lambdas", low=0.0, high=1.0)
+    gamma = as_float(gamma, "gamma", low=0.0, high=1.0)
     L = batch.max_length
     values = V[batch.states]  # (B, L + 1)
     delta = batch.rewards + gamma * values[:, 1:] - values[:, :-1]  # 0 over the padding
@@ -264,8 +346,14 @@ def start_returns(
     return G_n, values[:, :1] + acc
 
 
+def _check_config(config: Any, cls: type) -> None:
+    if not isinstance(config, cls):
+        raise fail("config", f"a {cls.__name__}", config)
+
+
 def run_bias_variance(config: BiasVarianceConfig = BiasVarianceConfig()) -> BiasVarianceResult:
     """Sample ``n_samples`` episodes from every start state; measure bias and variance."""
+    _check_config(config, BiasVarianceConfig)
     walk = RandomWalk(config.n_states, left_reward=-1.0, right_reward=1.0)
     truth = walk.true_values()
     estimates = value_estimates(config, walk)

@@ -32,6 +32,7 @@ from bellman.envs.gridworld import Gridworld
 from bellman.mdp import uniform_policy
 from bellman.planning import policy_evaluation
 from bellman.planning_fast import policy_evaluation_sparse, value_iteration_deterministic
+from bellman.validation import as_array, as_float, as_int, fail
 
 #: The cost measures whose growth exponent in ``S`` the study fits (keys of a row).
 MEASURES = (
@@ -63,24 +64,33 @@ class ScaleConfig:
     """Growth exponents are fitted over the sizes N >= fit_min_size (at least two)."""
 
     def __post_init__(self) -> None:
+        if isinstance(self.sizes, str | bytes) or not isinstance(
+            self.sizes, tuple | list | np.ndarray
+        ):
+            raise fail("sizes", "a non-empty tuple of integers", self.sizes)
         sizes = tuple(self.sizes)
         if not sizes or any(
-            isinstance(n, bool) or not isinstance(n, (int, np.integer)) for n in sizes
+            isinstance(n, bool | np.bool_) or not isinstance(n, int | np.integer) for n in sizes
         ):
             raise ValueError(f"sizes must be a non-empty tuple of integers, got {self.sizes!r}")
+        sizes = tuple(int(n) for n in sizes)
         if min(sizes) < 5:
             raise ValueError(
                 f"sizes must be >= 5 (A, B and their targets lie in a 5 x 5 corner), got {sizes}"
             )
         if list(sizes) != sorted(set(sizes)):
             raise ValueError(f"sizes must be strictly increasing, got {sizes}")
-        if not 0.0 < self.gamma < 1.0:
-            raise ValueError(f"gamma must lie in (0, 1), got {self.gamma}")
-        if not self.tol > 0.0:
-            raise ValueError(f"tol must be positive, got {self.tol}")
+        checked: dict[str, Any] = {
+            "sizes": sizes,
+            "gamma": as_float(
+                self.gamma, "gamma", low=0.0, high=1.0, low_open=True, high_open=True
+            ),
+            "tol": as_float(self.tol, "tol", low=0.0, low_open=True),
+        }
         for name in ("dense_max_size", "krylov_max_size", "fit_min_size"):
-            if getattr(self, name) < 0:
-                raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")
+            checked[name] = as_int(getattr(self, name), name, minimum=0)
+        for name, value in checked.items():
+            object.__setattr__(self, name, value)
         if sum(n >= self.fit_min_size for n in sizes) < 2:
             raise ValueError(
                 f"at least two sizes must be >= fit_min_size = {self.fit_min_size} to fit a "
@@ -94,7 +104,7 @@ class ScaleConfig:
 
 def dense_lu_work(n_states: int) -> int:
     """Multiply-adds of LU on a full ``S x S`` matrix: ``sum_k (S-1-k)^2 = (S-1) S (2S-1) / 6``."""
-    s = int(n_states)
+    s = as_int(n_states, "n_states", minimum=1)
     return (s - 1) * s * (2 * s - 1) // 6
 
 
@@ -103,8 +113,8 @@ def growth_exponent(states: Any, cost: Any) -> float:
 
     ``ValueError`` for fewer than two points, unequal lengths, or non-positive values.
     """
-    s = np.asarray(states, dtype=float)
-    c = np.asarray(cost, dtype=float)
+    s = as_array(states, "states")
+    c = as_array(cost, "cost")
     if s.shape != c.shape or s.ndim != 1 or s.size < 2:
         raise ValueError(
             f"need two 1-D arrays of one length >= 2, got shapes {s.shape} and {c.shape}"
@@ -164,6 +174,8 @@ def run(config: ScaleConfig = ScaleConfig()) -> dict[str, Any]:  # noqa: B008 (f
         :func:`growth_exponent` over the rows with ``size >= fit_min_size`` that have it
         (``None`` if fewer than two do).
     """
+    if not isinstance(config, ScaleConfig):
+        raise fail("config", "a ScaleConfig", config)
     rows = [_one_size(int(n), config) for n in config.sizes]
     fitted = [r for r in rows if r["size"] >= config.fit_min_size]
     exponents: dict[str, float | None] = {}
