@@ -29,6 +29,7 @@ from bellman.reporting.io import atomic_write_json, atomic_write_text, dumps_jso
 from bellman.reporting.results import (
     MissingResultError,
     ResultsError,
+    fragment_token,
     load_json,
     merge_fragments,
     view,
@@ -104,12 +105,32 @@ def build_results(stems: list[str]) -> Path:
         f = paths.FRAGMENTS / f"{stem}.json"
         if not f.is_file():
             raise ResultsError(f"{f}: missing; notebook {stem}.ipynb has saved no fragment")
+        _check_run_token(stem, f)
         files.append(f)
     merged = merge_fragments(files, {})
     merged.pop("provenance")
     merged["provenance"] = provenance(merged)
     atomic_write_json(paths.RESULTS, merged)
     return paths.RESULTS
+
+
+def _check_run_token(stem: str, fragment: Path) -> None:
+    """Refuse a fragment that the last run of its notebook did not write.
+
+    The runner records each run's token in ``build/notebooks/<stem>.token``; a fragment with
+    another token (rewritten since, e.g. by running the notebook by hand) or none is stale.
+    The executed copy, make's witness, is then removed so that the next build re-runs it.
+    """
+    token_file = paths.BUILD / "notebooks" / f"{stem}.token"
+    expected = token_file.read_text(encoding="utf-8").strip() if token_file.is_file() else None
+    found = fragment_token(fragment)
+    if expected is None or found != expected:
+        (paths.BUILD / "notebooks" / f"{stem}.ipynb").unlink(missing_ok=True)
+        raise ResultsError(
+            f"{fragment}: key '_run_token' is {found!r}, but the last run of notebook "
+            f"{stem}.ipynb recorded {expected!r} in {token_file}: the fragment was not written "
+            "by that run (stale or rewritten by hand); run the build again to re-execute it"
+        )
 
 
 def _key_of(err: Exception, log: list[tuple[str, Any]]) -> str | None:

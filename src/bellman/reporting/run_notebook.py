@@ -11,7 +11,17 @@ writes, each atomically (temporary file, then rename):
 - ``build/deps/<stem>.d`` -- a make rule listing the ``src/bellman`` modules the notebook
   imported, so that editing one of them re-executes exactly the notebooks that use it.
 
-A failing cell stops with exit status 1 and a message naming the notebook and the cell.
+A failing cell, a cell that times out and a kernel that dies each stop with exit status 1
+and a message naming the notebook and the cell, numbered as Jupyter shows it (``In [k]``,
+the k-th code cell executed) and by its position in the file.
+
+Every run must write its own fragment: the runner first removes the notebook's previous
+executed copy (make's witness) and fragment, hands the kernel a fresh token (environment
+variable ``BELLMAN_RUN_TOKEN``, stored by :func:`bellman.reporting.results.save_fragment`),
+and afterwards refuses a missing fragment or one carrying another token. The token is
+recorded in ``build/notebooks/<stem>.token``, so the merge can refuse a fragment rewritten
+since (say, by running the notebook by hand in Jupyter Lab).
+
 Timing metadata is not recorded, so an executed notebook carries no clock readings.
 """
 
@@ -19,11 +29,18 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
 from bellman import paths
 from bellman.reporting.io import atomic_write_text
+from bellman.reporting.results import (
+    RUN_TOKEN_ENV,
+    ResultsError,
+    fragment_token,
+    new_run_token,
+)
 
 # Appended as a last cell, run, read and removed: which bellman modules did the notebook use?
 _PROBE = """\
@@ -45,16 +62,52 @@ def _relative(path: str) -> str | None:
         return None
 
 
+def _where(source: Path) -> str:
+    try:
+        return source.relative_to(paths.ROOT).as_posix()
+    except ValueError:
+        return str(source)
+
+
+def _cell_label(client, nb, index: int) -> str:
+    """``In [k]`` as Jupyter numbers it, and the cell's position in the file."""
+    cell = nb.cells[index]
+    first_line = next((ln for ln in cell.source.splitlines() if ln.strip()), "")
+    count = cell.get("execution_count") or getattr(client, "code_cells_executed", None)
+    shown = f"In [{count}]" if count else "(not started)"
+    return (
+        f"cell {shown} (cell {index + 1} of {len(nb.cells)} in the file; "
+        f"first line: {first_line!r})"
+    )
+
+
+def stale_outputs(stem: str) -> list[Path]:
+    """The files of an earlier run of ``stem`` that this run must replace (witness first)."""
+    return [
+        paths.BUILD / "notebooks" / f"{stem}.ipynb",
+        paths.BUILD / "notebooks" / f"{stem}.token",
+        paths.FRAGMENTS / f"{stem}.json",
+    ]
+
+
 def execute(source: Path, timeout: int = 1800) -> int:
     """Execute ``source``; return 0 on success, 1 when a cell fails (after printing why)."""
     import nbformat
     from nbclient import NotebookClient
-    from nbclient.exceptions import CellExecutionError
+    from nbclient.exceptions import CellExecutionError, CellTimeoutError, DeadKernelError
     from nbconvert import HTMLExporter
 
     source = Path(source).resolve()
     stem = source.stem
+    where = _where(source)
     nb = nbformat.read(source, as_version=4)
+    # An earlier run's fragment must not pass for this run's: remove it (and make's witness
+    # first, so an interruption from here on leaves the notebook out of date), then hand the
+    # kernel a fresh token that save_fragment stores.
+    for old in stale_outputs(stem):
+        old.unlink(missing_ok=True)
+    token = new_run_token()
+    os.environ[RUN_TOKEN_ENV] = token
     client = NotebookClient(
         nb,
         timeout=timeout,
@@ -64,20 +117,42 @@ def execute(source: Path, timeout: int = 1800) -> int:
         allow_errors=False,
     )
     probe_cell = nbformat.v4.new_code_cell(_PROBE)
-    with client.setup_kernel():
-        for index, cell in enumerate(nb.cells):
-            try:
-                client.execute_cell(cell, index)
-            except CellExecutionError as err:
-                first_line = next((ln for ln in cell.source.splitlines() if ln.strip()), "")
-                print(
-                    f"\nERROR: notebook {source.relative_to(paths.ROOT)} failed in cell "
-                    f"{index + 1} of {len(nb.cells)} (first line: {first_line!r}):\n{err}",
-                    file=sys.stderr,
-                )
-                return 1
-        nb.cells.append(probe_cell)
-        client.execute_cell(probe_cell, len(nb.cells) - 1)
+    index = -1
+    try:
+        with client.setup_kernel():
+            for index, cell in enumerate(nb.cells):
+                try:
+                    client.execute_cell(cell, index)
+                except CellExecutionError as err:
+                    print(
+                        f"\nERROR: notebook {where} failed in {_cell_label(client, nb, index)}:"
+                        f"\n{err}",
+                        file=sys.stderr,
+                    )
+                    return 1
+                except CellTimeoutError:
+                    print(
+                        f"\nERROR: notebook {where} timed out after {timeout} s in "
+                        f"{_cell_label(client, nb, index)} (raise --timeout if it is just slow)",
+                        file=sys.stderr,
+                    )
+                    return 1
+            nb.cells.append(probe_cell)
+            index = len(nb.cells) - 1
+            client.execute_cell(probe_cell, index)
+    except DeadKernelError as err:
+        if index < 0:
+            label = "kernel start-up"
+        elif nb.cells[index] is probe_cell:
+            label = "the runner's final probe cell"
+        else:
+            label = _cell_label(client, nb, index)
+        print(
+            f"\nERROR: notebook {where}: the kernel died in {label} ({err}); out of memory, "
+            "a crash in compiled code, or os._exit",
+            file=sys.stderr,
+        )
+        return 1
     nb.cells.pop()
     text = "".join(o.get("text", "") for o in probe_cell.outputs if o.get("name") == "stdout")
     probe = json.loads(text.split("__BELLMAN_PROBE__", 1)[1])
@@ -90,10 +165,23 @@ def execute(source: Path, timeout: int = 1800) -> int:
         )
         return 1
     modules = sorted(m for m in (_relative(f) for f in probe["modules"]) if m)
-    if not (paths.FRAGMENTS / f"{stem}.json").is_file():
+    fragment = paths.FRAGMENTS / f"{stem}.json"
+    if not fragment.is_file():
         print(
-            f"ERROR: notebook {stem}.ipynb ran but saved no fragment: it must end with "
-            f"bellman.reporting.results.save_fragment({stem!r}, ...)",
+            f"ERROR: notebook {where} ran but saved no fragment {_where(fragment)}: it must "
+            f"end with bellman.reporting.results.save_fragment({stem!r}, ...)",
+            file=sys.stderr,
+        )
+        return 1
+    try:
+        written_by = fragment_token(fragment)
+    except ResultsError as err:
+        print(f"ERROR: notebook {where} saved a bad fragment: {err}", file=sys.stderr)
+        return 1
+    if written_by != token:
+        print(
+            f"ERROR: {_where(fragment)} was not written by this run of {where} (its run token "
+            f"is {written_by!r}): save it with bellman.reporting.results.save_fragment",
             file=sys.stderr,
         )
         return 1
@@ -104,6 +192,7 @@ def execute(source: Path, timeout: int = 1800) -> int:
     atomic_write_text(out_dir / f"{stem}.html", HTMLExporter().from_notebook_node(nb)[0])
     deps = f"build/notebooks/{stem}.ipynb: {' '.join(modules)}\n"
     atomic_write_text(paths.BUILD / "deps" / f"{stem}.d", deps)
+    atomic_write_text(out_dir / f"{stem}.token", token + "\n")
     # Written last: its existence is what make takes as "this notebook is up to date".
     atomic_write_text(executed, nbformat.writes(nb) + "\n")
     executed.touch()
