@@ -39,7 +39,8 @@ REPORTING_SRC := $(sort $(wildcard src/bellman/reporting/*.py src/bellman/report
 REPORT_SRC := $(sort $(wildcard report/*.tex report/sections/*.tex))
 
 # The commit, recorded in a file that changes only when the commit (or cleanliness) does.
-$(shell mkdir -p build && { git rev-parse HEAD 2>/dev/null; git status --porcelain --untracked-files=no 2>/dev/null | sed 's/^/dirty: /'; } > build/.commit.tmp && { cmp -s build/.commit.tmp build/.commit || mv build/.commit.tmp build/.commit; } ; rm -f build/.commit.tmp)
+# Outside a git checkout (a source archive) it is empty: `|| true`, as $(shell) runs with pipefail.
+$(shell mkdir -p build && { git rev-parse HEAD 2>/dev/null || true; { git status --porcelain --untracked-files=no 2>/dev/null || true; } | sed 's/^/dirty: /'; } > build/.commit.tmp && { cmp -s build/.commit.tmp build/.commit || mv build/.commit.tmp build/.commit; } ; rm -f build/.commit.tmp)
 
 .PHONY: help report test lab clean lock check-reproducible tex-check bench lint venv
 
@@ -92,15 +93,26 @@ build/notebooks/%.ipynb: notebooks/%.ipynb $(VENV_OK) src/bellman/reporting/run_
 build/results.json: $(EXECUTED) build/.commit $(REPORTING_SRC) requirements.lock
 	$(VPY) -m bellman.reporting.build results $(STEMS)
 
-build/generated/manifest.json: build/results.json $(REPORTING_SRC)
-	$(VPY) -m bellman.reporting.build tex
+# The section renderers (a test points this at a tiny fake project's own package).
+TEX_SECTIONS ?= bellman.reporting.sections
 
+build/generated/manifest.json: build/results.json $(REPORTING_SRC)
+	$(VPY) -m bellman.reporting.build tex --sections $(TEX_SECTIONS)
+
+# LaTeX runs in a fresh folder every time (build/latex.new, renamed to build/latex when done):
+# an interrupted run can leave no truncated .aux or .fdb_latexmk behind for the next one to
+# trip over, and every PDF is made as a clean build makes it. TEXINPUTS lists build/ itself
+# (the report inputs generated/... and figures/...), not its subfolders, so no leftover copy
+# of a generated file can be found in place of the current one.
 build/report.pdf: $(REPORT_SRC) build/generated/manifest.json $(EXECUTED) | tex-check
-	@mkdir -p build/latex
-	cd report && TEXINPUTS=.:../build//: latexmk -pdf -halt-on-error -interaction=nonstopmode -file-line-error \
-	  -outdir=../build/latex -usepretex='\pdftrailerid{}\pdfsuppressptexinfo=-1' main.tex >../build/latex/latexmk.log 2>&1 \
-	  || { grep -E -A4 '^(\./)?[^ ]+\.tex:[0-9]+: |^! ' ../build/latex/main.log | head -30 || tail -40 ../build/latex/latexmk.log; \
+	@rm -rf build/latex.new build/.generated.*
+	@mkdir -p build/latex.new
+	cd report && TEXINPUTS=.:../build: latexmk -pdf -halt-on-error -interaction=nonstopmode -file-line-error \
+	  -outdir=../build/latex.new -usepretex='\pdftrailerid{}\pdfsuppressptexinfo=-1' main.tex >../build/latex.new/latexmk.log 2>&1 \
+	  || { grep -E -A4 '^(\./)?[^ ]+\.tex:[0-9]+: |^! ' ../build/latex.new/main.log | head -30 || tail -40 ../build/latex.new/latexmk.log; \
+	       rm -rf ../build/latex; mv ../build/latex.new ../build/latex; \
 	       echo "ERROR: LaTeX failed (first error above); full log: build/latex/main.log"; exit 1; }
+	rm -rf build/latex && mv build/latex.new build/latex
 	cp build/latex/main.pdf $@.tmp && mv $@.tmp $@
 	@echo "built $@"
 

@@ -12,7 +12,9 @@ from __future__ import annotations
 
 import argparse
 import datetime as dt
+import importlib
 import os
+import pkgutil
 import platform
 import re
 import shutil
@@ -143,7 +145,25 @@ def _key_of(err: Exception, log: list[tuple[str, Any]]) -> str | None:
     return log[-1][0] if log else None
 
 
-def render_all(results: dict[str, Any], origin: str) -> tuple[dict[str, str], dict[str, str]]:
+def section_renderers(package: str | None = None) -> dict[str, Any]:
+    """The renderers of :mod:`bellman.reporting.sections`, or of another package of sections.
+
+    Another package (``--sections``) serves the pipeline tests, which build a tiny fake
+    project through the real Makefile rules.
+    """
+    if package is None or package == "bellman.reporting.sections":
+        return renderers()
+    module = importlib.import_module(package)
+    found = {}
+    for info in sorted(pkgutil.iter_modules(module.__path__), key=lambda m: m.name):
+        sub = importlib.import_module(f"{package}.{info.name}")
+        found[info.name] = sub.render
+    return found
+
+
+def render_all(
+    results: dict[str, Any], origin: str, sections: str | None = None
+) -> tuple[dict[str, str], dict[str, str]]:
     """Every section's files, by name, and which section wrote each (sorted).
 
     A renderer's error is re-raised as :class:`ResultsError` naming the file and the key it
@@ -151,7 +171,7 @@ def render_all(results: dict[str, Any], origin: str) -> tuple[dict[str, str], di
     """
     written: dict[str, str] = {}
     files: dict[str, str] = {}
-    for section, render in renderers().items():
+    for section, render in section_renderers(sections).items():
         log: list[tuple[str, Any]] = []
         try:
             out = render(view(results, origin, log))
@@ -184,7 +204,7 @@ def render_all(results: dict[str, Any], origin: str) -> tuple[dict[str, str], di
     return dict(sorted(written.items())), files
 
 
-def build_tex() -> list[Path]:
+def build_tex(sections: str | None = None) -> list[Path]:
     """Run every section renderer on results.json; replace build/generated/ all at once.
 
     Every file is rendered in memory first (a failing renderer leaves generated/ untouched),
@@ -195,7 +215,7 @@ def build_tex() -> list[Path]:
     origin = str(paths.RESULTS.relative_to(paths.ROOT)) if paths.RESULTS.is_relative_to(
         paths.ROOT) else str(paths.RESULTS)  # fmt: skip
     results = load_json(paths.RESULTS)
-    written, files = render_all(results, origin)
+    written, files = render_all(results, origin, sections)
     manifest_text = dumps_json(written)
     target = paths.GENERATED
     parent = target.parent
@@ -241,13 +261,14 @@ def main(argv: list[str] | None = None) -> int:
     sub = parser.add_subparsers(dest="step", required=True)
     res = sub.add_parser("results", help="merge fragments into build/results.json")
     res.add_argument("stems", nargs="+", help="notebook stems whose fragments to merge")
-    sub.add_parser("tex", help="generate LaTeX macros and tables from build/results.json")
+    tex = sub.add_parser("tex", help="generate LaTeX macros and tables from build/results.json")
+    tex.add_argument("--sections", default=None, help="package of section renderers")
     args = parser.parse_args(argv)
     try:
         if args.step == "results":
             print(f"wrote {build_results(args.stems).relative_to(paths.ROOT)}")
         else:
-            files = build_tex()
+            files = build_tex(args.sections)
             where = paths.GENERATED.relative_to(paths.ROOT)
             print(f"generated {len(files)} LaTeX files in {where}")
     except (ResultsError, ClaimError) as err:
