@@ -249,6 +249,8 @@ def check_policy(mdp: FiniteMDP, pi: Any, name: str = "pi") -> np.ndarray:
 
 def uniform_policy(mdp: FiniteMDP) -> np.ndarray:
     """The uniform random policy ``pi(a | s) = 1 / |A|``."""
+    if not isinstance(mdp, FiniteMDP):
+        raise fail("mdp", "a FiniteMDP", mdp)
     return np.full((mdp.n_states, mdp.n_actions), 1.0 / mdp.n_actions)
 
 
@@ -258,6 +260,8 @@ def policy_from_probabilities(mdp: FiniteMDP, probs: dict[str, float]) -> np.nda
     ``{"north": 0.7, "south": 0.1, "east": 0.1, "west": 0.1}`` is the homework's up-biased
     policy. Unknown names and distributions that do not sum to 1 are refused.
     """
+    if not isinstance(mdp, FiniteMDP):
+        raise fail("mdp", "a FiniteMDP", mdp)
     if not isinstance(probs, dict):
         raise fail("probs", "a dict from action name to probability", probs)
     row = np.zeros(mdp.n_actions)
@@ -271,6 +275,8 @@ def policy_from_probabilities(mdp: FiniteMDP, probs: dict[str, float]) -> np.nda
 
 def deterministic_policy(mdp: FiniteMDP, actions: Sequence[int] | np.ndarray) -> np.ndarray:
     """The one-hot policy taking ``actions[s]`` in state ``s``."""
+    if not isinstance(mdp, FiniteMDP):
+        raise fail("mdp", "a FiniteMDP", mdp)
     if isinstance(actions, str | bytes):
         raise fail("actions", f"{mdp.n_states} integers", actions)
     actions = np.asarray(actions)

@@ -303,7 +303,7 @@ def greedy_policy(mdp: FiniteMDP, v: Any, atol: float = TIE_ATOL) -> np.ndarray:
     maximizing when it is within ``tie = atol * max(1, |max_a q_v(s, a)|)`` of the best.
     Returns an ``(S, A)`` boolean mask with at least one ``True`` per row.
     """
-    return greedy_mask(q_from_v(mdp, v), atol)
+    return greedy_mask(q_from_v(mdp, v), as_float(atol, "atol", low=0.0))
 
 
 def greedy_mask(q: Any, atol: float = TIE_ATOL, slack: float = 0.0) -> np.ndarray:
@@ -313,9 +313,25 @@ def greedy_mask(q: Any, atol: float = TIE_ATOL, slack: float = 0.0) -> np.ndarra
     relative floating-point tie tolerance, ``slack`` an absolute one for values that are only
     known to within an error (value iteration passes ``2 gamma tol``).
     """
-    q = np.asarray(q, dtype=float)
+    q = as_array(q, "q")
+    if q.ndim == 0 or q.shape[-1] == 0:
+        raise ValueError(f"q must have an action axis of length >= 1, got shape {q.shape}")
+    atol = as_float(atol, "atol", low=0.0)
+    slack = as_float(slack, "slack", low=0.0)
     best = q.max(axis=-1, keepdims=True)
     return q >= best - np.maximum(atol * np.maximum(1.0, np.abs(best)), slack)
+
+
+def _check_mask(mask: Any) -> np.ndarray:
+    """An ``(S, A)`` boolean mask with a ``True`` in every row (never strings or numbers)."""
+    if isinstance(mask, str | bytes) or mask is None:
+        raise fail("mask", "an (S, A) boolean array with at least one True per row", mask)
+    arr = np.asarray(mask)
+    if arr.dtype != bool:
+        raise ValueError(f"mask must be an (S, A) boolean array, got dtype {arr.dtype}")
+    if arr.ndim != 2 or not np.all(arr.any(axis=1)):
+        raise ValueError("mask must be (S, A) with at least one True per row")
+    return arr
 
 
 def greedy_action(mask: Any) -> np.ndarray:
@@ -324,17 +340,13 @@ def greedy_action(mask: Any) -> np.ndarray:
     The deterministic tie-break used wherever a single action is needed: with the gridworld's
     order (north, south, east, west), north wins ties, then south, then east.
     """
-    mask = np.asarray(mask, dtype=bool)
-    if mask.ndim != 2 or not np.all(mask.any(axis=1)):
-        raise ValueError("mask must be (S, A) with at least one True per row")
+    mask = _check_mask(mask)
     return np.argmax(mask, axis=1)
 
 
 def policy_from_mask(mask: Any) -> np.ndarray:
     """The stochastic policy that spreads probability uniformly over the ``True`` actions."""
-    mask = np.asarray(mask, dtype=bool)
-    if mask.ndim != 2 or not np.all(mask.any(axis=1)):
-        raise ValueError("mask must be (S, A) with at least one True per row")
+    mask = _check_mask(mask)
     return mask / mask.sum(axis=1, keepdims=True)
 
 

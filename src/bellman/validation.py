@@ -142,7 +142,9 @@ def as_choice(value: Any, name: str, choices: Iterable[Any]) -> Any:
     """One of ``choices`` (compared with ``==`` after checking the type matches)."""
     options = tuple(choices)
     for option in options:
-        if type(value) is type(option) and value == option:
+        # The same type (numpy's str_ counts as a str); never True for 1 or 1.0 for 1.
+        same = type(value) is type(option) or (isinstance(option, str) and isinstance(value, str))
+        if same and value == option:
             return option
     listed = ", ".join(repr(o) for o in options)
     raise fail(name, f"one of {listed}", value)
