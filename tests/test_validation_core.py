@@ -10,7 +10,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import scipy.sparse as sp
-from validation_cases import case, check_refused
 
 from bellman.envs.chain import chain_mdp
 from bellman.envs.gridworld import Gridworld
@@ -43,6 +42,7 @@ from bellman.planning_fast import (
     policy_evaluation_sparse,
     value_iteration_deterministic,
 )
+from validation_cases import case, check_refused
 
 P2 = np.array([[[0.0, 1.0]], [[1.0, 0.0]]])  # two states swapping, one action
 R2 = np.zeros((2, 1))
