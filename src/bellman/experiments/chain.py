@@ -19,7 +19,7 @@ from bellman.envs.chain import ACTION_NAMES, ChainEnv, chain_mdp, state_names
 from bellman.learning.q_learning import epsilon_greedy, q_learning_update
 from bellman.learning.schedules import Constant, InverseTimeDecay, Schedule
 from bellman.planning import value_iteration
-from bellman.validation import as_float, as_int, fail
+from bellman.validation import as_bool, as_float, as_int, fail
 
 #: Second word of the agent's seed, so the agent's and the environment's streams differ.
 AGENT_STREAM = 7_4771
@@ -160,6 +160,9 @@ def train(config: ChainConfig, q_star: np.ndarray, epsilon: Schedule) -> ChainRu
 
 def run(config: ChainConfig, progress: bool = True) -> ChainResult:
     """q* by value iteration on the model, then Q-learning with and without exploration."""
+    if not isinstance(config, ChainConfig):
+        raise fail("config", "a ChainConfig", config)
+    progress = as_bool(progress, "progress")
     mdp = chain_mdp(config.n_states, config.left_reward, config.right_reward, config.gamma)
     vi = value_iteration(mdp, tol=1e-12)
     q_star = vi.q[: config.n_states]
