@@ -399,7 +399,8 @@ def lookup(
     if kind is None and (shape is not None or ndim is not None):
         kind = "array"
     node: Any = results
-    walked = ""
+    # On a part of a view (say one row of a table), keys are named from the top of the file.
+    walked = getattr(results, "path", "") or ""
     for part in key.split("."):
         here = f"{walked}.{part}" if walked else part
         if isinstance(node, Mapping):
@@ -417,6 +418,7 @@ def lookup(
                 f"{where}: missing key {here!r} ({walked!r} is {_found(node)}, not a mapping)"
             )
         walked = here
+    key = walked
     if kind is None:
         return node
     if kind == "array":

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from bellman.reporting.results import lookup
 from bellman.reporting.tex import escape, macro, tabular
 
 
@@ -17,7 +18,12 @@ def render(results: dict[str, Any]) -> dict[str, str]:
             macro("ProvCommitShort", escape(commit[:10])),
             macro("ProvBuildDate", escape(prov["built_at"].replace("T", " ").replace("Z", " UTC"))),
             macro("ProvPython", escape(prov["python"])),
-            macro("ProvDirtyNote", " (with uncommitted changes)" if prov["dirty"] else ""),
+            macro(
+                "ProvDirtyNote",
+                " (with uncommitted changes)"
+                if lookup(results, "provenance.dirty", "bool")
+                else "",
+            ),
         ]
     )
     items = sorted(prov["packages"].items(), key=lambda kv: kv[0].lower())

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from bellman.reporting.results import lookup
 from bellman.reporting.tex import fmt, fmt_int, fmt_sci, macro, tabular
 
 #: Macro suffix for each fitted growth exponent (``\ScaleExp<suffix>``).
@@ -47,7 +48,7 @@ def render(results: dict[str, Any]) -> dict[str, str]:
     cfg = sc["config"]
     rows = sorted(sc["rows"], key=lambda r: r["states"])
     largest = rows[-1]
-    dense = [r for r in rows if r["dense_run"]]
+    dense = [r for r in rows if lookup(r, "dense_run", "bool")]
     krylov = [r for r in rows if "gmres_matvecs" in r]
     fitted = [r for r in rows if r["size"] >= cfg["fit_min_size"]]
     v_a = [r["v_star_at_a"] for r in rows]
@@ -109,7 +110,9 @@ def render(results: dict[str, Any]) -> dict[str, str]:
         ]
     table_rows = []
     for r in rows:
-        dense_work = f"${fmt_sci(r['dense_work'], 1)}$" + ("" if r["dense_run"] else r"$^\dagger$")
+        dense_work = f"${fmt_sci(r['dense_work'], 1)}$" + (
+            "" if lookup(r, "dense_run", "bool") else r"$^\dagger$"
+        )
         table_rows.append(
             [
                 f"${fmt_int(r['size'])}$",
