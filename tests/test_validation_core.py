@@ -17,9 +17,12 @@ from bellman.mdp import (
     FiniteMDP,
     P_pi,
     deterministic_policy,
+    expected_steps,
     improper_states,
+    max_expected_steps,
     policy_from_probabilities,
     r_pi,
+    require_termination,
     uniform_policy,
 )
 from bellman.planning import (
@@ -38,6 +41,7 @@ from bellman.planning import (
 )
 from bellman.planning_fast import (
     bellman_optimality_deterministic,
+    deterministic_tables,
     lu_multiply_adds,
     policy_evaluation_sparse,
     value_iteration_deterministic,
@@ -310,6 +314,15 @@ CASES = [
     ),
     case("sparse-mdp-str", lambda: policy_evaluation_sparse("mdp", None), "mdp"),
     case("sparse-pi-str", lambda: policy_evaluation_sparse(GRID, "pi"), "pi"),
+    # found by a hostile sweep over every public function
+    case("improper-states-not-mdp", lambda: improper_states("mdp"), "mdp"),
+    case("improper-states-pi-str", lambda: improper_states(EPI, "pi"), "pi"),
+    case("expected-steps-improper", lambda: expected_steps(EPI, STAY), "gamma"),
+    case("expected-steps-not-mdp", lambda: expected_steps(None, STAY), "mdp"),
+    case("max-expected-steps-improper", lambda: max_expected_steps(EPI), "gamma"),
+    case("max-expected-steps-max-iter", lambda: max_expected_steps(EPI, max_iter=0), "max_iter"),
+    case("require-termination-not-mdp", lambda: require_termination([P2]), "mdp"),
+    case("deterministic-tables-not-mdp", lambda: deterministic_tables("mdp"), "mdp"),
 ]
 
 

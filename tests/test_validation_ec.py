@@ -16,6 +16,7 @@ from bellman.learning.returns import (
     n_step_return,
 )
 from bellman.learning.td import (
+    monte_carlo_episode,
     n_step_td_batch,
     n_step_td_episode,
     offline_lambda_return_batch,
@@ -104,6 +105,7 @@ CASES = [
         "sequential",
     ),
     case("olr-lambda-str", lambda: offline_lambda_return_episode(V, S, RW, "0.5", 0.1), "lambda"),
+    case("mc-episode-rewards-str", lambda: monte_carlo_episode(V, S, "001", 0.1), "rewards"),
     # batches
     case("pad-empty", lambda: pad_episodes([]), "episode"),
     case("pad-str", lambda: pad_episodes("ab"), "episodes"),

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bellman.envs.chain import ChainEnv, chain_mdp
+from bellman.envs.chain import ChainEnv, chain_mdp, state_names
 from bellman.envs.gridworld import Gridworld
 from bellman.envs.random_walk import Episode, RandomWalk, five_state_walk
 from validation_cases import case, check_refused
@@ -90,6 +90,8 @@ CASES = [
     case("chain-step-str", lambda: _env_step("left"), "action"),
     case("chain-mdp-gamma-str", lambda: chain_mdp(gamma="0.9"), "gamma"),
     case("chain-mdp-n-zero", lambda: chain_mdp(n_states=0), "n_states"),
+    case("chain-state-names-zero", lambda: state_names(0), "n_states"),
+    case("chain-state-names-bool", lambda: state_names(True), "n_states"),
     case("chain-mdp-reward-inf", lambda: chain_mdp(right_reward=np.inf), "right_reward"),
     # Random walk
     case("walk-n-even", lambda: RandomWalk(4), "n_states"),

@@ -15,6 +15,7 @@ import pytest
 
 from bellman import paths
 from bellman.reporting import build, results
+from bellman.reporting.io import to_jsonable
 from bellman.reporting.results import (
     MissingResultError,
     ResultsError,
@@ -24,7 +25,7 @@ from bellman.reporting.results import (
     save_fragment,
     view,
 )
-from bellman.reporting.tex import fmt, fmt_int, fmt_sci, grid_tabular
+from bellman.reporting.tex import escape, fmt, fmt_int, fmt_sci, grid_tabular, macro, tabular
 from validation_cases import case, check_refused
 
 RES = view(
@@ -151,6 +152,20 @@ CASES = [
     case("fmt-int-str", lambda: fmt_int("3"), "3"),
     case("fmt-sci-str", lambda: fmt_sci("1e-3"), "1e-3"),
     case("fmt-sci-inf", lambda: fmt_sci(float("inf")), "inf"),
+    case("macro-value-number", lambda: macro("QThreeGamma", 0.9), "QThreeGamma"),
+    case("macro-name-digits", lambda: macro("Q3Gamma", "0.9"), "Q3Gamma"),
+    case("escape-none", lambda: escape(None), "None"),
+    case("escape-bool", lambda: escape(False), "False"),
+    case("tabular-str-rows", lambda: tabular(None, "rows"), "rows"),
+    case("tabular-uneven", lambda: tabular(["a", "b"], [["1"]]), "row"),
+    case("jsonable-object", lambda: to_jsonable({"a": object()}), "object"),
+    case("jsonable-colliding-keys", lambda: to_jsonable({1: 0, "1": 1}), "'1'"),
+    case("jsonable-bool-key", lambda: to_jsonable({True: 0}), "True"),
+    case("jsonable-nan", lambda: to_jsonable([1.0, float("nan")]), "non-finite"),
+    case("view-not-mapping", lambda: view([1, 2]), "results"),
+    case("load-json-not-path", lambda: load_json(3), "path"),
+    case("merge-files-str", lambda: merge_fragments("a.json", {}), "files"),
+    case("merge-provenance-list", lambda: merge_fragments([], [1]), "provenance"),
     case("grid-bools", lambda: grid_tabular([[True, False]]), "bool"),
     case("grid-1d", lambda: grid_tabular([1.0, 2.0]), "2-D"),
     case("grid-strings", lambda: grid_tabular([["1", "2"]]), "grid"),

@@ -22,6 +22,8 @@ from bellman.experiments.random_walk import BiasVarianceConfig, RandomWalkConfig
 from bellman.experiments.scale import ScaleConfig, dense_lu_work, growth_exponent
 from validation_cases import case, check_refused
 
+MDP9 = Gridworld().to_mdp(0.9)
+PI9 = np.full((25, 4), 0.25)
 UP = {"north": 0.7, "south": 0.1, "east": 0.1, "west": 0.1}
 
 CASES = [
@@ -140,6 +142,35 @@ CASES = [
     case("rw-alphas-large", lambda: RandomWalkConfig(alphas=(1.5,)), "alphas"),
     case("rw-alphas-bool", lambda: RandomWalkConfig(alphas=(True,)), "alphas"),
     case("rw-run-not-config", lambda: random_walk.run(BiasVarianceConfig()), "config"),
+    case("rw-key-str", lambda: random_walk.key("0.5"), "x"),
+    case("rw-key-bool", lambda: random_walk.key(True), "x"),
+    case(
+        "rw-rms-study-batches",
+        lambda: random_walk.rms_study(RandomWalkConfig(), "b", None, (1,)),
+        "batches",
+    ),
+    case(
+        "rw-value-estimates-walk",
+        lambda: random_walk.value_estimates(BiasVarianceConfig(), 5),
+        "walk",
+    ),
+    case("pe-toward-a-world", lambda: policy_evaluation.toward_a_policy("world", None), "world"),
+    case(
+        "pe-recursion-terms-v",
+        lambda: policy_evaluation.recursion_terms(Gridworld(), MDP9, PI9, [0.0], (2, 2)),
+        "v",
+    ),
+    case(
+        "pe-recursion-terms-cell",
+        lambda: policy_evaluation.recursion_terms(Gridworld(), MDP9, PI9, np.zeros(25), (2.0, 2)),
+        "cell",
+    ),
+    case("chain-train-config", lambda: chain.train("config", np.zeros((5, 2)), None), "config"),
+    case(
+        "chain-train-q-star",
+        lambda: chain.train(ChainConfig(), np.zeros((4, 2)), ChainConfig().epsilon),
+        "q_star",
+    ),
     # BiasVarianceConfig
     case("bv-samples-one", lambda: BiasVarianceConfig(n_samples=1), "n_samples"),
     case("bv-samples-zero", lambda: BiasVarianceConfig(n_samples=0), "n_samples"),

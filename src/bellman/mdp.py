@@ -24,7 +24,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from bellman.validation import as_array, as_float, fail
+from bellman.validation import as_array, as_float, as_int, fail
 
 #: Tolerance on the sum of each transition distribution (and of each policy row).
 PROB_ATOL = 1e-9
@@ -348,6 +348,8 @@ def improper_states(mdp: FiniteMDP, pi: Any = None) -> np.ndarray:
     numpy.ndarray
         Sorted indices of the improper states (empty when termination is certain).
     """
+    if not isinstance(mdp, FiniteMDP):
+        raise fail("mdp", "a FiniteMDP", mdp)
     n_s, n_a = mdp.n_states, mdp.n_actions
     term = mdp.terminal if mdp.terminal is not None else np.zeros(n_s, dtype=bool)
     if pi is not None:
@@ -382,6 +384,8 @@ def require_termination(mdp: FiniteMDP, pi: Any = None, *, caller: str = "") -> 
     ValueError
         Naming ``gamma`` and the first state from which termination is not certain.
     """
+    if not isinstance(mdp, FiniteMDP):
+        raise fail("mdp", "a FiniteMDP", mdp)
     if mdp.gamma < 1.0:
         return
     bad = improper_states(mdp, pi)
@@ -417,6 +421,8 @@ def expected_steps(mdp: FiniteMDP, pi: Any) -> np.ndarray:
     The row sums of the fundamental matrix ``N = (I - Q)^{-1}`` of the absorbing chain, where
     ``Q`` is ``P_pi`` restricted to the non-terminal states: ``m = N 1``.
     """
+    if not isinstance(mdp, FiniteMDP):
+        raise fail("mdp", "a FiniteMDP", mdp)
     require_termination(mdp.with_gamma(1.0), pi, caller="expected_steps")
     keep = mdp.nonterminal
     Ppi = P_pi(mdp, pi)
@@ -433,6 +439,9 @@ def max_expected_steps(mdp: FiniteMDP, max_iter: int = 10_000) -> np.ndarray:
     xi(s')`` on the non-terminal states and is found exactly by policy iteration on that
     maximization (each step a linear solve; the policy only improves, so it stops).
     """
+    if not isinstance(mdp, FiniteMDP):
+        raise fail("mdp", "a FiniteMDP", mdp)
+    max_iter = as_int(max_iter, "max_iter", minimum=1)
     require_termination(mdp.with_gamma(1.0), None, caller="max_expected_steps")
     n_s, n_a = mdp.n_states, mdp.n_actions
     P = mdp.transition_matrix()

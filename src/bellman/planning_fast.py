@@ -79,6 +79,8 @@ def deterministic_tables(mdp: FiniteMDP) -> tuple[np.ndarray, np.ndarray]:
     ``ValueError`` if some ``P[s, a, :]`` is not a point mass, or if the MDP has terminal
     states (the deterministic planners here are for continuing tasks).
     """
+    if not isinstance(mdp, FiniteMDP):
+        raise fail("mdp", "a FiniteMDP", mdp)
     if mdp.terminal is not None:
         raise ValueError("deterministic_tables supports continuing MDPs only (no terminal states)")
     n_s, n_a = mdp.n_states, mdp.n_actions

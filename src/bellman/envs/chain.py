@@ -32,6 +32,7 @@ def _check_chain(
 
 def state_names(n_states: int) -> tuple[str, ...]:
     """``("A", "B", ...)`` for the real states, then ``"end"`` for the absorbing state."""
+    n_states = as_int(n_states, "n_states", minimum=1, maximum=26)
     return tuple(chr(ord("A") + i) for i in range(n_states)) + ("end",)
 
 

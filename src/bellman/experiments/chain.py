@@ -19,7 +19,7 @@ from bellman.envs.chain import ACTION_NAMES, ChainEnv, chain_mdp, state_names
 from bellman.learning.q_learning import epsilon_greedy, q_learning_update
 from bellman.learning.schedules import Constant, InverseTimeDecay, Schedule
 from bellman.planning import value_iteration
-from bellman.validation import as_bool, as_float, as_int, fail
+from bellman.validation import as_array, as_bool, as_float, as_int, fail
 
 #: Second word of the agent's seed, so the agent's and the environment's streams differ.
 AGENT_STREAM = 7_4771
@@ -133,6 +133,11 @@ class ChainResult:
 
 def train(config: ChainConfig, q_star: np.ndarray, epsilon: Schedule) -> ChainRun:
     """Q-learning on the chain from Q = 0, recording ``||Q - q*||_inf`` after every episode."""
+    if not isinstance(config, ChainConfig):
+        raise fail("config", "a ChainConfig", config)
+    if not isinstance(epsilon, Schedule):
+        raise fail("epsilon", "a Schedule", epsilon)
+    q_star = as_array(q_star, "q_star", shape=(config.n_states, 2))
     n = config.n_states
     env = ChainEnv(n, config.left_reward, config.right_reward, max_steps=config.max_steps)
     rng = np.random.default_rng([config.seed, AGENT_STREAM])

@@ -16,6 +16,7 @@ from bellman.envs.gridworld import ACTIONS, Gridworld
 from bellman.mdp import (
     FiniteMDP,
     check_gamma,
+    check_policy,
     deterministic_policy,
     policy_from_probabilities,
     uniform_policy,
@@ -27,7 +28,7 @@ from bellman.planning import (
     policy_evaluation,
     policy_from_mask,
 )
-from bellman.validation import as_choice, as_float, as_float_sequence, fail
+from bellman.validation import as_array, as_choice, as_float, as_float_sequence, fail
 
 
 @dataclass(frozen=True)
@@ -73,6 +74,8 @@ def toward_a_policy(world: Gridworld, mdp: FiniteMDP) -> np.ndarray:
     North until row 0, then east or west along row 0 to A's column; in A any action jumps
     (north is taken). It ignores B, so it shows what a simple, sensible plan is worth.
     """
+    if not isinstance(world, Gridworld):
+        raise fail("world", "a Gridworld", world)
     actions = np.empty(world.n_states, dtype=int)
     for s in range(world.n_states):
         r, c = world.cell(s)
@@ -95,6 +98,10 @@ def recursion_terms(
 
     With deterministic moves the inner sum has one term per action: ``s' = next(s, a)``.
     """
+    if not isinstance(world, Gridworld):
+        raise fail("world", "a Gridworld", world)
+    pi = check_policy(mdp, pi)
+    v = as_array(v, "v", shape=(world.n_states,))
     s = world.state(cell)
     terms = []
     for a, name in enumerate(ACTIONS):

@@ -49,7 +49,7 @@ DEFAULT_ALPHAS: tuple[float, ...] = (
 
 def key(x: float) -> str:
     """The JSON key of a parameter value: ``f"{x:g}"`` (``0.975 -> "0.975"``, ``1.0 -> "1"``)."""
-    return f"{float(x):g}"
+    return f"{as_float(x, 'x'):g}"
 
 
 def _store(obj: Any, **checked: Any) -> None:
@@ -171,6 +171,11 @@ def rms_study(
     Every run starts from ``V = 0``; after each episode the RMS error over the states is
     taken; the errors are averaged over episodes and runs.
     """
+    _check_config(config, RandomWalkConfig)
+    if isinstance(batches, str) or not isinstance(batches, list | tuple) or not batches:
+        raise fail("batches", "a non-empty list of EpisodeBatch", batches)
+    if not callable(learner):
+        raise fail("learner", "a callable learner(V, batch, param, alphas)", learner)
     walk = config.walk()
     truth = walk.true_values()
     alphas = np.asarray(config.alphas, dtype=float)
@@ -300,6 +305,9 @@ class BiasVarianceResult:
 
 def value_estimates(config: BiasVarianceConfig, walk: RandomWalk) -> dict[str, np.ndarray]:
     """The fixed estimates named in ``config.estimates``, each ``(n_states,)``."""
+    _check_config(config, BiasVarianceConfig)
+    if not isinstance(walk, RandomWalk):
+        raise fail("walk", "a RandomWalk", walk)
     truth = walk.true_values()
     noise_seed = np.random.SeedSequence(config.seed).spawn(walk.n_states + 1)[-1]
     noise = config.noise_scale * np.random.default_rng(noise_seed).standard_normal(truth.size)

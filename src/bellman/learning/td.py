@@ -124,7 +124,8 @@ def monte_carlo_episode(
     :math:`V(S_t) \leftarrow V(S_t) + \alpha [G_t - V(S_t)]` for ``t = 0 .. T-1``, after the
     episode: n-step TD with ``n = T`` (every return reaches the end, none bootstraps).
     """
-    T = np.asarray(rewards).shape[0]
+    r = as_array(rewards, "rewards", ndim=1)
+    T = r.shape[0]
     return n_step_td_episode(values, states, rewards, max(T, 1), alpha, gamma)
 
 

@@ -14,7 +14,14 @@ import numpy as np
 def to_jsonable(obj: Any) -> Any:
     """Convert numpy arrays and scalars (recursively) to plain JSON types, full-precision floats."""
     if isinstance(obj, dict):
-        return {str(k): to_jsonable(v) for k, v in obj.items()}
+        out = {}
+        for k, v in obj.items():
+            if not isinstance(k, str | int | float) or isinstance(k, bool):
+                raise ValueError(f"JSON keys must be strings or numbers, got {k!r}")
+            if str(k) in out:
+                raise ValueError(f"two keys are both written {str(k)!r} in JSON")
+            out[str(k)] = to_jsonable(v)
+        return out
     if isinstance(obj, (list, tuple)):
         return [to_jsonable(v) for v in obj]
     if isinstance(obj, np.ndarray):
@@ -27,6 +34,8 @@ def to_jsonable(obj: Any) -> Any:
         return float(obj)
     if isinstance(obj, float) and not np.isfinite(obj):
         raise ValueError(f"refusing to write a non-finite float ({obj}) to JSON")
+    if obj is not None and not isinstance(obj, str | int | float):
+        raise ValueError(f"cannot write {type(obj).__name__} {obj!r:.60} to JSON")
     return obj
 
 

@@ -102,6 +102,8 @@ def load_json(path: Path) -> dict[str, Any]:
         Naming the file (and the line and column, or the key) when it is missing, truncated,
         malformed, not an object, sets a key twice, or holds NaN/Infinity.
     """
+    if not isinstance(path, str | os.PathLike):
+        raise ValueError(f"path must be a file path, got {path!r} ({type(path).__name__})")
     path = Path(path)
     origin = str(path)
     try:
@@ -207,6 +209,10 @@ def _merge_into(target: dict[str, Any], source: Mapping[str, Any], origin: str, 
 
 def merge_fragments(files: Iterable[Path], provenance: Mapping[str, Any]) -> dict[str, Any]:
     """Deep-merge fragment files and add the ``provenance`` record."""
+    if isinstance(files, str | bytes) or not isinstance(files, Iterable):
+        raise ValueError(f"files must be a list of fragment paths, got {files!r}")
+    if not isinstance(provenance, Mapping):
+        raise ValueError(f"provenance must be a mapping, got {type(provenance).__name__}")
     merged: dict[str, Any] = {}
     for file in sorted(Path(f) for f in files):
         data = load_json(file)
@@ -317,6 +323,8 @@ def view(
     ``log``, when given, receives ``(dotted key, value)`` for every item read, so that an error
     raised later about a value (say, a bool where a number is typeset) can name its key.
     """
+    if not isinstance(results, Mapping):
+        raise ValueError(f"results must be a mapping, got {type(results).__name__}")
     return ResultsDict(results, origin, "", log)
 
 

@@ -65,13 +65,17 @@ def fmt_int(x: float) -> str:
 
 def macro(name: str, value: str) -> str:
     """Return ``\\newcommand{\\name}{value}``; names are letters only (a LaTeX constraint)."""
-    if not _MACRO_NAME.match(name):
+    if not isinstance(value, str):
+        raise TexValueError(f"the value of macro {name!r} must be LaTeX text (str)", value)
+    if not isinstance(name, str) or not _MACRO_NAME.match(name):
         raise ValueError(f"LaTeX macro names must be letters only, got {name!r}")
     return f"\\newcommand{{\\{name}}}{{{value}}}\n"
 
 
 def escape(text: str) -> str:
-    """Escape LaTeX's special characters in plain text."""
+    """Escape LaTeX's special characters in plain text (a string or a number, never None)."""
+    if text is None or isinstance(text, bool | np.bool_):
+        raise TexValueError(f"cannot typeset {text!r} as text", text)
     repl = {
         "\\": r"\textbackslash{}",
         "&": r"\&",
@@ -93,6 +97,10 @@ def tabular(
     align: str | None = None,
 ) -> str:
     """A booktabs ``tabular`` from already-formatted cells (strings are inserted verbatim)."""
+    if isinstance(rows, str) or not all(
+        isinstance(r, list | tuple) for r in (rows if isinstance(rows, list | tuple) else [rows])
+    ):
+        raise TexValueError("rows must be a list of rows, each a list of cells", rows)
     ncol = len(rows[0]) if rows else len(header or [])
     if any(len(r) != ncol for r in rows) or (header is not None and len(header) != ncol):
         raise ValueError("every row of a table must have the same number of cells")
