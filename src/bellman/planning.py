@@ -109,7 +109,11 @@ def q_from_v(mdp: FiniteMDP, v: Any) -> np.ndarray:
 
     Sutton & Barto (2018), eq. 4.6. Returns ``(S, A)``; rows of terminal states are 0.
     """
-    v = _check_values(_check_mdp(mdp), v)
+    return _q(_check_mdp(mdp), _check_values(mdp, v))
+
+
+def _q(mdp: FiniteMDP, v: np.ndarray) -> np.ndarray:
+    """:func:`q_from_v` without the argument checks (for the planners' inner loops)."""
     n_s, n_a = mdp.n_states, mdp.n_actions
     if mdp.is_sparse:
         future = (mdp.P @ v).reshape(n_s, n_a)
@@ -188,8 +192,10 @@ def policy_evaluation(mdp: FiniteMDP, pi: Any, method: str = "auto") -> np.ndarr
     Raises
     ------
     ValueError
-        If the system is singular: ``gamma = 1`` on a continuing problem, or a policy that does
-        not reach a terminal state with probability 1.
+        For bad arguments, and for ``gamma = 1`` unless ``pi`` reaches a terminal state with
+        probability 1 from every state (decided on the model's graph by
+        :func:`bellman.mdp.improper_states` before solving; otherwise ``I - P_pi`` is
+        singular).
     """
     method = as_choice(method, "method", ("auto", "dense", "sparse"))
     _check_mdp(mdp)
@@ -285,7 +291,7 @@ def iterative_policy_evaluation(
         threshold = _stopping_threshold(mdp.gamma, tol)
     residuals = []
     for _ in range(max_iter):
-        v_new = bellman_expectation(mdp, pi, v)
+        v_new = np.einsum("sa,sa->s", pi, _q(mdp, v))
         residuals.append(float(np.max(np.abs(v_new - v))))
         v = v_new
         if residuals[-1] <= threshold:
@@ -435,7 +441,7 @@ def value_iteration(
     history = [v] if record_history else None
     residuals = []
     for _ in range(max_iter):
-        q = q_from_v(mdp, v)
+        q = _q(mdp, v)
         v_new = q.max(axis=1)
         diff = v_new - v
         residuals.append(float(np.max(np.abs(diff))))
