@@ -92,6 +92,17 @@ def stale_outputs(stem: str) -> list[Path]:
 
 def execute(source: Path, timeout: int = 1800) -> int:
     """Execute ``source``; return 0 on success, 1 when a cell fails (after printing why)."""
+    previous = os.environ.get(RUN_TOKEN_ENV)
+    try:
+        return _execute(source, timeout)
+    finally:  # the run token is this run's only
+        if previous is None:
+            os.environ.pop(RUN_TOKEN_ENV, None)
+        else:
+            os.environ[RUN_TOKEN_ENV] = previous
+
+
+def _execute(source: Path, timeout: int) -> int:
     import nbformat
     from nbclient import NotebookClient
     from nbclient.exceptions import CellExecutionError, CellTimeoutError, DeadKernelError
