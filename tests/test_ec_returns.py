@@ -130,7 +130,7 @@ def test_ec_weights_decay_geometrically():
         (lambda: n_step_return([1.0], [0.0], 1), "shape"),
         (lambda: n_step_return([1.0], [0.0, 0.0], 0), "n must be"),
         (lambda: n_step_return([1.0], [0.0, 0.0], 1, gamma=1.5), "gamma"),
-        (lambda: lambda_return([1.0], [0.0, 0.0], 1.2), "lambda must be a number in"),
+        (lambda: lambda_return([1.0], [0.0, 0.0], 1.2), "lambda must be a finite number in"),
         (lambda: lambda_weights(0.5, 0), "n must be"),
         (lambda: n_step_return([np.nan], [0.0, 0.0], 1), "finite"),
     ],

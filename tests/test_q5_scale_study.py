@@ -161,10 +161,10 @@ def test_q5_study_is_deterministic(small):
         ({"sizes": (10, 5)}, r"strictly increasing, got \(10, 5\)"),
         ({"sizes": ()}, "non-empty tuple of integers"),
         ({"sizes": (5, 6.5)}, "non-empty tuple of integers"),
-        ({"gamma": 1.0}, r"gamma must be a number in \(0, 1\), got 1.0"),
-        ({"tol": 0.0}, "tol must be a positive number, got 0.0"),
+        ({"gamma": 1.0}, r"gamma must be a finite number in \(0, 1\), got 1.0"),
+        ({"tol": 0.0}, r"tol must be a finite number in \(0, inf\), got 0.0"),
         ({"fit_min_size": 2000}, "at least two sizes must be >= fit_min_size = 2000"),
-        ({"dense_max_size": -1}, "dense_max_size must be a non-negative integer, got -1"),
+        ({"dense_max_size": -1}, "dense_max_size must be an integer >= 0, got -1"),
     ],
 )
 def test_q5_study_refuses_a_bad_config(kwargs, match):

@@ -41,7 +41,12 @@ def check_gamma(gamma: Any, *, allow_one: bool = True, name: str = "gamma") -> f
 
     A thin alias of :func:`bellman.validation.as_float` (bool and str refused).
     """
-    return as_float(gamma, name, low=0.0, high=1.0, high_open=not allow_one)
+    try:
+        return as_float(gamma, name, low=0.0, high=1.0, high_open=not allow_one)
+    except ValueError:
+        raise fail(
+            name, "a number in [0, 1]" if allow_one else "a number in [0, 1)", gamma
+        ) from None
 
 
 def check_distribution_rows(M: np.ndarray, what: str) -> None:

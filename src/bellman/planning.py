@@ -101,7 +101,15 @@ def _check_values(mdp: FiniteMDP, v: Any, name: str = "v") -> np.ndarray:
 
 
 def _check_tolerance(tol: Any, max_iter: Any) -> tuple[float, int]:
-    return as_float(tol, "tol", low=0.0, low_open=True), as_int(max_iter, "max_iter", minimum=1)
+    try:
+        tol = as_float(tol, "tol", low=0.0, low_open=True)
+    except ValueError:
+        raise fail("tol", "a positive number", tol) from None
+    try:
+        max_iter = as_int(max_iter, "max_iter", minimum=1)
+    except ValueError:
+        raise fail("max_iter", "a positive integer", max_iter) from None
+    return tol, max_iter
 
 
 def q_from_v(mdp: FiniteMDP, v: Any) -> np.ndarray:
@@ -477,7 +485,7 @@ def policy_iteration(mdp: FiniteMDP, max_iter: int = 1000, method: str = "auto")
         at improvement step ``k``; ``iterations`` = number of evaluations.
     """
     check_gamma(_check_mdp(mdp).gamma)
-    max_iter = as_int(max_iter, "max_iter", minimum=1)
+    _, max_iter = _check_tolerance(1.0, max_iter)
     method = as_choice(method, "method", ("auto", "dense", "sparse"))
     require_termination(mdp, None, caller="policy_iteration")
     n_s = mdp.n_states

@@ -79,8 +79,6 @@ def as_int(value: Any, name: str, *, minimum: int | None = None, maximum: int | 
     elif maximum is not None:
         bounds = f" <= {maximum}"
     expected = f"an integer{bounds}"
-    if maximum is None and minimum in (0, 1):
-        expected = "a positive integer" if minimum == 1 else "a non-negative integer"
     if _is_bool(value) or not isinstance(value, numbers.Integral):
         raise fail(name, expected, value)
     out = int(value)
@@ -104,16 +102,9 @@ def as_float(
     ``low_open``/``high_open`` make the interval open at that end; ``finite=False`` admits
     ``inf`` (never NaN).
     """
-    if low is not None and high is not None:
-        expected = "a number" + _interval(low, high, low_open, high_open)  # finite by its bounds
-    elif low == 0 and high is None:
-        expected = "a positive number" if low_open else "a non-negative number"
-        if not finite:
-            expected += " (or inf)"
-    else:
-        expected = ("a finite number" if finite else "a number") + _interval(
-            low, high, low_open, high_open
-        )
+    expected = ("a finite number" if finite else "a number") + _interval(
+        low, high, low_open, high_open
+    )
     if _is_bool(value) or not isinstance(value, numbers.Real):
         raise fail(name, expected, value)
     out = float(value)

@@ -40,6 +40,13 @@ from bellman.planning import (
 from bellman.validation import as_array, as_choice, as_float, as_float_sequence, as_int, fail
 
 
+def _positive_int(value: Any, name: str) -> int:
+    try:
+        return as_int(value, name, minimum=1)
+    except ValueError:
+        raise fail(name, "a positive integer", value) from None
+
+
 @dataclass(frozen=True)
 class OptimalGridworldConfig:
     """Settings of the Q5--Q6 study (every number the notebook shows derives from these)."""
@@ -71,7 +78,7 @@ class OptimalGridworldConfig:
             "tol": as_float(self.tol, "tol", low=0.0, low_open=True),
             "max_iter": as_int(self.max_iter, "max_iter", minimum=1),
             "n_starts": as_int(self.n_starts, "n_starts", minimum=1, maximum=25),
-            "horizon": as_int(self.horizon, "horizon", minimum=1),
+            "horizon": _positive_int(self.horizon, "horizon"),
             "seed": as_int(self.seed, "seed", minimum=0),
         }
         interps = self.interpretations
