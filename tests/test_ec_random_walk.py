@@ -88,5 +88,5 @@ def test_ec_walk_refuses_bad_sizes(n):
 
 def test_ec_walk_refuses_bad_start():
     """A start outside the row raises ValueError with the offending value."""
-    with pytest.raises(ValueError, match=r"start must be an integer in \[0, 4\], got 5"):
+    with pytest.raises(ValueError, match="start must lie"):
         five_state_walk().episode(np.random.default_rng(0), start=5)

@@ -62,12 +62,9 @@ def test_q5_stopping_threshold_by_hand():
 
 
 def test_q5_episodic_gamma_one_stops_on_the_residual():
-    """Gamma = 1 with a terminal state: V_1 = (-1, -1, 0), V_2 = (-2, -1, 0) = V_3: stop at 3."""
-    res = value_iteration(episodic(), tol=1e-6, record_history=True)
-    assert_allclose(res.history, [[0, 0, 0], [-1, -1, 0], [-2, -1, 0], [-2, -1, 0]], atol=0)
-    assert res.iterations == 3
-    assert_allclose(res.residuals, [1.0, 1.0, 0.0], rtol=0, atol=0)
-    assert_array_equal(res.policy[:2], [[True, False], [True, False]])
+    """Gamma = 1 where some policy never terminates: refused (issue 12), no 'converged' value."""
+    with pytest.raises(ValueError, match="gamma = 1 needs every policy"):
+        value_iteration(episodic(), tol=1e-6, record_history=True)
 
 
 def test_q5_failure_modes():

@@ -244,13 +244,13 @@ def _stopping_threshold(gamma: float, tol: float) -> float:
 
     ``||V_t - V*||_inf <= gamma / (1 - gamma) ||V_t - V_{t-1}||_inf``, so stopping once the
     residual is at most ``tol (1 - gamma) / gamma`` meets ``tol``. For ``gamma = 0`` one sweep
-    is exact. ``gamma = 1`` has no such sup-norm bound: the callers use the episodic bounds
-    below instead.
+    is exact. ``gamma = 1`` has no such sup-norm bound: the residual itself is returned, and the
+    planners do not use it there (they stop by the episodic bounds documented with them).
     """
     if gamma == 0.0:
         return np.inf
     if gamma >= 1.0:
-        raise ValueError("gamma = 1 has no sup-norm contraction bound")  # pragma: no cover
+        return tol
     return tol * (1.0 - gamma) / gamma
 
 

@@ -88,17 +88,26 @@ class Gridworld:
         for name in ("reward_a", "reward_b", "off_board"):
             object.__setattr__(self, name, as_float(getattr(self, name), name))
         for name in ("a", "a_prime", "b", "b_prime"):
-            object.__setattr__(self, name, self._check_cell(getattr(self, name), name))
+            object.__setattr__(
+                self, name, self._check_cell(self._as_cell(getattr(self, name)), name)
+            )
         if self.a == self.b:
             raise ValueError(f"A and B must be different cells, both are {self.a}")
+
+    @staticmethod
+    def _as_cell(cell: object) -> object:
+        """A list or 1-d array of a cell's two coordinates as a tuple (checked afterwards)."""
+        if isinstance(cell, np.ndarray) and cell.ndim == 1:
+            return tuple(cell.tolist()) if cell.dtype.kind in "iu" else tuple(cell)
+        if isinstance(cell, list):
+            return tuple(cell)
+        return cell
 
     def _check_cell(self, cell: Cell, name: str = "cell") -> Cell:
         """``cell`` as a tuple of two ints inside the grid (never floats, bools or strings)."""
         expected = f"a (row, col) cell of two integers inside the {self.size}x{self.size} grid"
-        if isinstance(cell, np.ndarray):
-            cell = tuple(cell.tolist()) if cell.ndim == 1 else cell
         ok = (
-            isinstance(cell, tuple | list)
+            isinstance(cell, tuple)
             and len(cell) == 2
             and all(
                 isinstance(x, int | np.integer) and not isinstance(x, bool | np.bool_) for x in cell
@@ -117,12 +126,14 @@ class Gridworld:
 
     def state(self, cell: Cell) -> int:
         """State index ``s = n * row + col`` of a cell."""
-        cell = self._check_cell(cell)
+        cell = self._check_cell(self._as_cell(cell))
         return cell[0] * self.size + cell[1]
 
     def cell(self, s: int) -> Cell:
         """Cell ``(row, col)`` of a state index."""
-        s = as_int(s, "state", minimum=0, maximum=self.n_states - 1)
+        s = as_int(s, "state")
+        if not 0 <= s < self.n_states:
+            raise ValueError(f"state must lie in [0, {self.n_states}), got {s}")
         return divmod(s, self.size)
 
     @staticmethod
@@ -142,7 +153,7 @@ class Gridworld:
 
     def step(self, cell: Cell, action: str | int) -> tuple[Cell, float]:
         """The deterministic move: ``(next cell, reward)`` for ``action`` taken in ``cell``."""
-        cell = self._check_cell(cell)
+        cell = self._check_cell(self._as_cell(cell))
         a = self.action_index(action)
         if self.interpretation == "in":
             if cell == self.a:

@@ -151,7 +151,9 @@ class RandomWalk:
         if not isinstance(rng, np.random.Generator):
             raise ValueError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
         s0 = self.start if start is None else start
-        s0 = as_int(s0, "start", minimum=0, maximum=self.n_states - 1)
+        s0 = as_int(s0, "start")
+        if not 0 <= s0 < self.n_states:
+            raise ValueError(f"start must lie in [0, {self.n_states}), got {s0}")
         n = self.n_states
         path = [np.array([s0])]
         position = int(s0)
