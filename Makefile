@@ -1,21 +1,48 @@
 # One entry point: `make report` builds build/report.pdf from a fresh clone, `make test` grades.
 # Run `make help` for the list of targets.
 
+# GNU make 4 or newer (output sync, .SHELLFLAGS, ...). macOS ships GNU make 3.81.
+ifeq ($(filter 4.% 5.% 6.% 7.%,$(MAKE_VERSION)),)
+$(error GNU make 4 or newer is needed, this is make $(MAKE_VERSION). On macOS: `brew install make`, then run `gmake` instead of `make`)
+endif
+
 SHELL := /bin/bash
 .SHELLFLAGS := -eu -o pipefail -c
 .DELETE_ON_ERROR:
 .SUFFIXES:
 MAKEFLAGS += --no-builtin-rules
 # Notebooks are independent: run as many at once as there are cores, each one's output kept
-# together (override with `make JOBS=1 report`).
-JOBS ?= $(shell nproc 2>/dev/null || echo 1)
-MAKEFLAGS += --jobs=$(JOBS) --output-sync=target
+# together (override with `make JOBS=1 report`). `make lab` and `make kernel` are interactive:
+# their output must reach the terminal at once (Jupyter prints its URL), so no output sync there.
+JOBS ?= $(shell nproc 2>/dev/null || sysctl -n hw.ncpu 2>/dev/null || echo 1)
+MAKEFLAGS += --jobs=$(JOBS)
+ifeq ($(filter lab kernel,$(MAKECMDGOALS)),)
+MAKEFLAGS += --output-sync=target
+endif
 .DEFAULT_GOAL := help
 
-PYTHON ?= python3.11
+# The interpreter: PYTHON=... if given, else the newest of python3.13, python3.12, python3.11
+# that runs. An existing .venv is kept whatever made it, unless PYTHON= names another version.
+SUPPORTED_PYTHONS := python3.13 python3.12 python3.11
+ifeq ($(origin PYTHON),undefined)
+# (found once, and only when a recipe needs it: a pyenv shim takes a moment to answer)
+PYTHON = $(eval PYTHON := $$(firstword $$(foreach p,$$(SUPPORTED_PYTHONS),$$(if $$(shell $$(p) -c 'import sys' 2>/dev/null && echo ok),$$(p)))))$(PYTHON)
+PYTHON_WHY := the newest that runs of $(SUPPORTED_PYTHONS)
+else
+PYTHON_WHY := set by PYTHON=
+endif
 VENV := .venv
 VPY := $(VENV)/bin/python
 VENV_OK := $(VENV)/.installed
+ifneq ($(filter command line environment environment override,$(origin PYTHON)),)
+ifneq ($(wildcard $(VENV_OK)),)
+ifneq ($(shell $(VPY) -c 'import sys; print(*sys.version_info[:2])' 2>/dev/null),$(shell $(PYTHON) -c 'import sys; print(*sys.version_info[:2])' 2>/dev/null))
+$(shell rm -f $(VENV_OK))
+endif
+endif
+endif
+KERNEL_NAME := bellman
+KERNEL_DISPLAY := Python 3 (bellman)
 
 # Reproducibility: the build's clock is the last commit's, everything in UTC, single-threaded BLAS.
 export SOURCE_DATE_EPOCH := $(shell git log -1 --format=%ct 2>/dev/null || echo 0)
@@ -29,9 +56,6 @@ export MKL_NUM_THREADS := 1
 export TQDM_DISABLE := 1
 export PYDEVD_DISABLE_FILE_VALIDATION := 1
 
-TEX_PACKAGES := texlive-latex-base texlive-latex-recommended texlive-latex-extra \
-                texlive-science texlive-fonts-recommended lmodern latexmk
-
 NOTEBOOKS := $(sort $(wildcard notebooks/*.ipynb))
 STEMS := $(notdir $(basename $(NOTEBOOKS)))
 EXECUTED := $(patsubst notebooks/%.ipynb,build/notebooks/%.ipynb,$(NOTEBOOKS))
@@ -41,7 +65,7 @@ REPORT_SRC := $(sort $(wildcard report/*.tex report/sections/*.tex))
 # The commit, recorded in a file that changes only when the commit (or cleanliness) does.
 $(shell mkdir -p build && { git rev-parse HEAD 2>/dev/null; git status --porcelain --untracked-files=no 2>/dev/null | sed 's/^/dirty: /'; } > build/.commit.tmp && { cmp -s build/.commit.tmp build/.commit || mv build/.commit.tmp build/.commit; } ; rm -f build/.commit.tmp)
 
-.PHONY: help report test lab clean lock check-reproducible tex-check bench lint venv
+.PHONY: help report test lab kernel clean lock check-reproducible tex-check bench lint venv
 
 help: ## List the targets
 	@echo "Targets (see README.md):"
@@ -49,35 +73,65 @@ help: ## List the targets
 
 # --- the virtual environment, from the lock ------------------------------------------------
 $(VENV_OK): requirements.lock pyproject.toml
-	@command -v $(PYTHON) >/dev/null || { echo "ERROR: $(PYTHON) not found; install Python 3.11 (Debian: apt-get install python3.11 python3.11-venv)"; exit 1; }
-	@$(PYTHON) -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))' || { echo "ERROR: $(PYTHON) is not Python 3.11"; exit 1; }
+	@[ -n "$(PYTHON)" ] || { echo "ERROR: none of $(SUPPORTED_PYTHONS) runs here. Install Python 3.11 or newer"; \
+	  echo "  (Debian/Ubuntu: sudo apt-get install python3 python3-venv; Fedora: sudo dnf install python3;"; \
+	  echo "  macOS: brew install python@3.13) or name one: make PYTHON=/path/to/python3 ..."; exit 1; }
+	@$(PYTHON) -c 'import sys' 2>/dev/null || { echo "ERROR: PYTHON=$(PYTHON) does not run (not installed, or a pyenv shim of a version that is not selected: give the full path)"; exit 1; }
+	@$(PYTHON) -c 'import sys; sys.exit(sys.version_info < (3, 11))' || { \
+	  echo "ERROR: $(PYTHON) is Python $$($(PYTHON) -c 'import platform; print(platform.python_version())'); bellman needs Python 3.11 or newer (3.11, 3.12 and 3.13 are tested): make PYTHON=python3.13 ..."; exit 1; }
+	@echo "using $(PYTHON): Python $$($(PYTHON) -c 'import platform, sys; print(platform.python_version(), "at", sys.executable)') ($(PYTHON_WHY))"
 	rm -rf $(VENV)
-	$(PYTHON) -m venv $(VENV)
+	$(PYTHON) -m venv $(VENV) || { echo "ERROR: $(PYTHON) -m venv failed (Debian/Ubuntu: sudo apt-get install python3-venv)"; exit 1; }
 	$(VPY) -m pip install --quiet --disable-pip-version-check --require-hashes --no-deps -r requirements.lock
 	$(VPY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
 	$(VPY) -m pip check
+	$(VPY) -m ipykernel install --sys-prefix --name $(KERNEL_NAME) --display-name "$(KERNEL_DISPLAY)" >/dev/null
 	touch $@
 
-venv: $(VENV_OK) ## Create .venv from requirements.lock (done by every target that needs it)
+venv: $(VENV_OK) ## Create .venv from requirements.lock, with the `bellman` Jupyter kernel in it
 
-lock: ## Regenerate requirements.lock from pyproject.toml (needs network access to PyPI)
+lock: ## Regenerate requirements.lock from pyproject.toml: one universal hashed lock (needs PyPI)
 	rm -rf build/lockenv
 	$(PYTHON) -m venv build/lockenv
-	build/lockenv/bin/pip install --quiet uv
+	build/lockenv/bin/pip install --quiet --disable-pip-version-check uv
 	build/lockenv/bin/uv pip compile pyproject.toml --extra dev --extra bench --generate-hashes \
-	  --python-version 3.11 --python-platform x86_64-manylinux_2_28 --no-header -o requirements.lock
+	  --universal --fork-strategy fewest --python-version 3.11 --custom-compile-command "make lock" \
+	  -o requirements.lock
 	rm -rf build/lockenv
 
-# --- TeX Live from Debian, when missing -----------------------------------------------------
+# --- TeX: any latexmk on the PATH (TeX Live, MacTeX, BasicTeX); installed on Debian as root -----
+ifeq ($(shell command -v latexmk 2>/dev/null),)
+ifneq ($(wildcard /Library/TeX/texbin/latexmk),)
+export PATH := /Library/TeX/texbin:$(PATH)
+endif
+endif
+TEX_STY := cleveref.sty siunitx.sty algorithm.sty algpseudocode.sty lmodern.sty enumitem.sty \
+           mathtools.sty microtype.sty caption.sty subcaption.sty booktabs.sty float.sty
+TEX_PACKAGES := texlive-latex-base texlive-latex-recommended texlive-latex-extra \
+                texlive-science texlive-fonts-recommended lmodern latexmk
+TEX_FEDORA := latexmk texlive-collection-latexrecommended texlive-cleveref texlive-siunitx \
+              texlive-algorithms texlive-algorithmicx texlive-enumitem texlive-caption texlive-lm
+TEX_TLMGR := latexmk lm cleveref siunitx algorithms algorithmicx enumitem mathtools microtype \
+             caption booktabs float geometry xcolor
 tex-check:
-	@if ! command -v latexmk >/dev/null || ! kpsewhich cleveref.sty siunitx.sty algpseudocode.sty lmodern.sty >/dev/null; then \
-	  if [ "$$(id -u)" = 0 ]; then \
+	@if ! command -v latexmk >/dev/null || ! kpsewhich $(TEX_STY) >/dev/null; then \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
 	    echo "TeX Live is missing: installing it from Debian's packages"; \
 	    export DEBIAN_FRONTEND=noninteractive; \
 	    apt-get update -qq && apt-get install -y -qq --no-install-recommends $(TEX_PACKAGES) >/dev/null; \
 	  else \
-	    echo "ERROR: TeX Live (latexmk) is missing. Install it with:"; \
-	    echo "  sudo apt-get update && sudo apt-get install -y --no-install-recommends $(TEX_PACKAGES)"; \
+	    echo "ERROR: LaTeX (latexmk and the packages $(TEX_STY)) is missing. Install it with:"; \
+	    if [ "$$(uname -s)" = Darwin ]; then \
+	      echo "  brew install --cask mactex-no-gui      # full MacTeX, or the smaller BasicTeX:"; \
+	      echo "  brew install --cask basictex && eval \"\$$(/usr/libexec/path_helper)\" \\"; \
+	      echo "    && sudo tlmgr update --self && sudo tlmgr install $(TEX_TLMGR)"; \
+	    elif command -v apt-get >/dev/null; then \
+	      echo "  sudo apt-get update && sudo apt-get install -y --no-install-recommends $(TEX_PACKAGES)"; \
+	    elif command -v dnf >/dev/null; then \
+	      echo "  sudo dnf install -y $(TEX_FEDORA)"; \
+	    else \
+	      echo "  TeX Live (https://tug.org/texlive/), then: tlmgr install $(TEX_TLMGR)"; \
+	    fi; \
 	    exit 1; \
 	  fi; \
 	fi
@@ -110,12 +164,20 @@ report: tex-check build/report.pdf ## Build build/report.pdf (venv, TeX, noteboo
 test: $(VENV_OK) ## Run every test; ends with one line per homework question
 	$(VPY) -m pytest
 
-lint: $(VENV_OK) ## ruff check and format check
-	$(VPY) -m ruff check src tests
-	$(VPY) -m ruff format --check src tests
+lint: $(VENV_OK) ## ruff check and format check of src, tests and notebooks; notebooks without outputs
+	$(VPY) -m ruff check src tests notebooks tools
+	$(VPY) -m ruff format --check src tests notebooks tools
+	$(VPY) tools/check_notebooks.py $(NOTEBOOKS)
 
-lab: $(VENV_OK) ## Open Jupyter Lab on notebooks/ with the project's kernel
-	$(VENV)/bin/jupyter lab --notebook-dir=notebooks $(if $(filter 0,$(shell id -u)),--allow-root,)
+# JUPYTER_PATH puts the venv's kernels first, so `bellman` is this checkout's even when a user-level
+# kernelspec of that name exists. Its output is not synced (see MAKEFLAGS above): the URL shows at once.
+lab: $(VENV_OK) ## Jupyter Lab on notebooks/ with the `bellman` kernel (prints its URL at once)
+	JUPYTER_PATH="$(abspath $(VENV))/share/jupyter$${JUPYTER_PATH:+:$$JUPYTER_PATH}" \
+	  $(VENV)/bin/jupyter lab --notebook-dir=notebooks $(if $(filter 0,$(shell id -u)),--allow-root,)
+
+kernel: $(VENV_OK) ## Install the `bellman` kernel for your own Jupyter / VS Code (user kernelspec)
+	$(VPY) -m ipykernel install --user --name $(KERNEL_NAME) --display-name "$(KERNEL_DISPLAY)"
+	@echo "kernel '$(KERNEL_DISPLAY)' runs $(abspath $(VPY)); pick it in Jupyter or VS Code"
 
 check-reproducible: ## Build the report twice in two fresh clones and compare every artefact's hash
 	bash tools/check_reproducible.sh
