@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from bellman import paths
+from bellman.reporting.figures import figure_records
 from bellman.reporting.io import atomic_write_json, atomic_write_text, dumps_json
 from bellman.reporting.results import merge_fragments
 from bellman.reporting.sections import renderers
@@ -48,10 +49,27 @@ def source_date_epoch() -> int:
     return int(value)
 
 
+def _applies(line: str) -> bool:
+    """Whether the environment marker of a line of the lock holds on this machine.
+
+    The lock is universal: ``appnope==1.0.0 ; sys_platform == 'darwin'`` is for macOS only.
+    """
+    marker = line.split(";", 1)[1].rstrip(" \\") if ";" in line else ""
+    if not marker.strip():
+        return True
+    from packaging.markers import Marker
+
+    return Marker(marker).evaluate()
+
+
 def locked_packages() -> dict[str, str]:
     """Installed versions of every package pinned in ``requirements.lock``."""
     lock = paths.ROOT / "requirements.lock"
-    names = [m.group(1) for m in map(_REQ.match, lock.read_text().splitlines()) if m]
+    names = [
+        m.group(1)
+        for line in lock.read_text().splitlines()
+        if (m := _REQ.match(line)) and _applies(line)
+    ]
     versions = {}
     for name in sorted(names, key=str.lower):
         try:
@@ -85,6 +103,7 @@ def provenance(merged_without_provenance: dict[str, Any]) -> dict[str, Any]:
         "seed": seeds,
         "built_at": dt.datetime.fromtimestamp(epoch, tz=dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
         "source_date_epoch": epoch,
+        "figures": figure_records(),
     }
 
 

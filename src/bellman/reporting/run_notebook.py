@@ -13,14 +13,25 @@ writes, each atomically (temporary file, then rename):
 
 A failing cell stops with exit status 1 and a message naming the notebook and the cell.
 Timing metadata is not recorded, so an executed notebook carries no clock readings.
+
+The kernel is the ``bellman`` kernelspec of the project's venv (``make venv`` installs it):
+``JUPYTER_PATH`` is set so that it wins over a user-level kernelspec of the same name. The
+kernel is told which notebook it runs (``BELLMAN_NOTEBOOK``), so that
+:func:`bellman.plots.style.save_figure` records which notebook made each figure.
+
+Executed copies are clean: the checkout's absolute path is written as a relative one
+(``./build/figures/q3_values.pdf``), and a cell that writes to stderr (a warning) stops the
+run with exit status 1, naming the cell, so that neither reaches ``build/notebooks/``.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
+from typing import Any
 
 from bellman import paths
 from bellman.reporting.io import atomic_write_text
@@ -35,6 +46,42 @@ print("__BELLMAN_PROBE__" + _json.dumps({
                        and getattr(m, "__file__", None)}),
 }))
 """
+
+
+KERNEL_NAME = "bellman"
+
+
+def kernel_env(notebook: str) -> dict[str, str]:
+    """The environment of the kernel that runs ``notebook`` (a file name such as ``q3.ipynb``).
+
+    ``JUPYTER_PATH`` starts with the venv's ``share/jupyter`` (this interpreter's prefix), so
+    its ``bellman`` kernelspec is found first.
+    """
+    env = dict(os.environ)
+    share = str(Path(sys.prefix) / "share" / "jupyter")
+    env["JUPYTER_PATH"] = os.pathsep.join(p for p in (share, env.get("JUPYTER_PATH")) if p)
+    env["BELLMAN_NOTEBOOK"] = notebook
+    return env
+
+
+def scrub_paths(node: Any, root: str) -> Any:
+    """``node`` (cell outputs) with every occurrence of the directory ``root`` written as ``.``."""
+    if isinstance(node, str):
+        return node.replace(root + "/", "./").replace(root, ".")
+    if isinstance(node, list):
+        return [scrub_paths(v, root) for v in node]
+    if isinstance(node, dict):
+        return type(node)((k, scrub_paths(v, root)) for k, v in node.items())
+    return node
+
+
+def _stderr_cells(nb: Any) -> list[tuple[int, str]]:
+    found = []
+    for index, cell in enumerate(nb.cells, start=1):
+        for out in cell.get("outputs", []):
+            if out.get("output_type") == "stream" and out.get("name") == "stderr":
+                found.append((index, out.get("text", "")))
+    return found
 
 
 def _relative(path: str) -> str | None:
@@ -55,16 +102,18 @@ def execute(source: Path, timeout: int = 1800) -> int:
     source = Path(source).resolve()
     stem = source.stem
     nb = nbformat.read(source, as_version=4)
+    env = kernel_env(source.name)
+    os.environ["JUPYTER_PATH"] = env["JUPYTER_PATH"]  # the kernelspec lookup happens here
     client = NotebookClient(
         nb,
         timeout=timeout,
-        kernel_name="python3",
+        kernel_name=KERNEL_NAME,
         resources={"metadata": {"path": str(source.parent)}},
         record_timing=False,
         allow_errors=False,
     )
     probe_cell = nbformat.v4.new_code_cell(_PROBE)
-    with client.setup_kernel():
+    with client.setup_kernel(env=env):
         for index, cell in enumerate(nb.cells):
             try:
                 client.execute_cell(cell, index)
@@ -85,7 +134,8 @@ def execute(source: Path, timeout: int = 1800) -> int:
     if Path(probe["prefix"]).resolve() != venv:
         print(
             f"ERROR: the kernel ran in {probe['prefix']}, not in the project's venv {venv}: "
-            "a user-level 'python3' kernelspec shadows it (see `jupyter kernelspec list`)",
+            f"the {KERNEL_NAME!r} kernelspec found first is another one "
+            "(see `jupyter kernelspec list`; `make venv` installs the project's)",
             file=sys.stderr,
         )
         return 1
@@ -98,14 +148,36 @@ def execute(source: Path, timeout: int = 1800) -> int:
         )
         return 1
 
+    warnings = _stderr_cells(nb)
+    if warnings:
+        for index, text in warnings:
+            print(
+                f"ERROR: notebook {stem}.ipynb, cell {index}, wrote to stderr (a warning?):\n"
+                f"{text.rstrip()}",
+                file=sys.stderr,
+            )
+        print(
+            "ERROR: an executed notebook must carry no warnings; fix their cause", file=sys.stderr
+        )
+        return 1
+    root = str(paths.ROOT)
+    for cell in nb.cells:
+        if "outputs" in cell:
+            cell.outputs = scrub_paths(cell.outputs, root)
     out_dir = paths.BUILD / "notebooks"
     executed = out_dir / f"{stem}.ipynb"
     # Kernel-specific metadata (version strings) is kept; execution counts are deterministic.
-    atomic_write_text(out_dir / f"{stem}.html", HTMLExporter().from_notebook_node(nb)[0])
+    html = HTMLExporter().from_notebook_node(nb)[0]
+    text = nbformat.writes(nb) + "\n"
+    for name, content in ((f"{stem}.html", html), (f"{stem}.ipynb", text)):
+        if root in content:
+            print(f"ERROR: {name} would carry the checkout's path {root}", file=sys.stderr)
+            return 1
+    atomic_write_text(out_dir / f"{stem}.html", html)
     deps = f"build/notebooks/{stem}.ipynb: {' '.join(modules)}\n"
     atomic_write_text(paths.BUILD / "deps" / f"{stem}.d", deps)
     # Written last: its existence is what make takes as "this notebook is up to date".
-    atomic_write_text(executed, nbformat.writes(nb) + "\n")
+    atomic_write_text(executed, text)
     executed.touch()
     return 0
 
