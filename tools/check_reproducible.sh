@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Build the report twice, in two fresh clones of HEAD in two different directories, and
-# compare the hashes of every artefact: results.json, generated LaTeX, figures, report.pdf.
+# compare the hashes of every artefact: results.json, generated LaTeX, figures (and their
+# provenance records), report.pdf, and the executed notebooks and their HTML (which must
+# therefore carry neither the clone's path nor anything else that differs between builds).
 # Uncommitted changes are not part of the check (it builds what is committed).
 set -euo pipefail
 root=$(git rev-parse --show-toplevel)
@@ -13,7 +15,7 @@ for name in first second; do
   git -C "$tmp/$name" checkout --quiet "$commit"
   echo "building $name clone ..."
   make -C "$tmp/$name" report > "$tmp/$name.log" 2>&1 || { tail -30 "$tmp/$name.log"; echo "build of the $name clone failed"; exit 1; }
-  (cd "$tmp/$name/build" && find results.json report.pdf generated figures -type f ! -name '.*' -print0 \
+  (cd "$tmp/$name/build" && find results.json report.pdf generated figures notebooks -type f ! -name '.*' -print0 \
      | sort -z | xargs -0 sha256sum) > "$tmp/$name.sha256"
 done
 if diff -u "$tmp/first.sha256" "$tmp/second.sha256"; then
