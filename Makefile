@@ -23,20 +23,26 @@ endif
 
 # The interpreter: PYTHON=... if given, else the newest of python3.13, python3.12, python3.11
 # that runs. An existing .venv is kept whatever made it, unless PYTHON= names another version.
+# A name such as python3.12 that does not run (a pyenv shim of a version not selected) is
+# looked up among pyenv's installed versions. $(PY) is the interpreter found, computed once and
+# only when a recipe needs it (a pyenv shim takes a moment to answer).
 SUPPORTED_PYTHONS := python3.13 python3.12 python3.11
+PYENV_VERSIONS := $(or $(PYENV_ROOT),$(HOME)/.pyenv)/versions
+runs = $(if $(1),$(if $(shell $(1) -c 'import sys' 2>/dev/null && echo ok),$(1)))
+find_python = $(or $(call runs,$(1)),$(call runs,$(lastword $(sort $(wildcard $(PYENV_VERSIONS)/$(patsubst python%,%,$(notdir $(1))).*/bin/$(notdir $(1)))))))
 ifeq ($(origin PYTHON),undefined)
-# (found once, and only when a recipe needs it: a pyenv shim takes a moment to answer)
-PYTHON = $(eval PYTHON := $$(firstword $$(foreach p,$$(SUPPORTED_PYTHONS),$$(if $$(shell $$(p) -c 'import sys' 2>/dev/null && echo ok),$$(p)))))$(PYTHON)
+PYTHON := $(SUPPORTED_PYTHONS)
 PYTHON_WHY := the newest that runs of $(SUPPORTED_PYTHONS)
 else
-PYTHON_WHY := set by PYTHON=
+PYTHON_WHY := set by PYTHON=$(PYTHON)
 endif
+PY = $(eval PY := $$(firstword $$(foreach p,$$(PYTHON),$$(call find_python,$$(p)))))$(PY)
 VENV := .venv
 VPY := $(VENV)/bin/python
 VENV_OK := $(VENV)/.installed
 ifneq ($(filter command line environment environment override,$(origin PYTHON)),)
 ifneq ($(wildcard $(VENV_OK)),)
-ifneq ($(shell $(VPY) -c 'import sys; print(*sys.version_info[:2])' 2>/dev/null),$(shell $(PYTHON) -c 'import sys; print(*sys.version_info[:2])' 2>/dev/null))
+ifneq ($(shell $(VPY) -c 'import sys; print(*sys.version_info[:2])' 2>/dev/null),$(shell $(PY) -c 'import sys; print(*sys.version_info[:2])' 2>/dev/null))
 $(shell rm -f $(VENV_OK))
 endif
 endif
@@ -73,15 +79,14 @@ help: ## List the targets
 
 # --- the virtual environment, from the lock ------------------------------------------------
 $(VENV_OK): requirements.lock pyproject.toml
-	@[ -n "$(PYTHON)" ] || { echo "ERROR: none of $(SUPPORTED_PYTHONS) runs here. Install Python 3.11 or newer"; \
+	@[ -n "$(PY)" ] || { echo "ERROR: $(if $(filter undefined,$(origin PYTHON)),none of $(SUPPORTED_PYTHONS) runs here,PYTHON=$(PYTHON) does not run). Install Python 3.11 or newer"; \
 	  echo "  (Debian/Ubuntu: sudo apt-get install python3 python3-venv; Fedora: sudo dnf install python3;"; \
 	  echo "  macOS: brew install python@3.13) or name one: make PYTHON=/path/to/python3 ..."; exit 1; }
-	@$(PYTHON) -c 'import sys' 2>/dev/null || { echo "ERROR: PYTHON=$(PYTHON) does not run (not installed, or a pyenv shim of a version that is not selected: give the full path)"; exit 1; }
-	@$(PYTHON) -c 'import sys; sys.exit(sys.version_info < (3, 11))' || { \
-	  echo "ERROR: $(PYTHON) is Python $$($(PYTHON) -c 'import platform; print(platform.python_version())'); bellman needs Python 3.11 or newer (3.11, 3.12 and 3.13 are tested): make PYTHON=python3.13 ..."; exit 1; }
-	@echo "using $(PYTHON): Python $$($(PYTHON) -c 'import platform, sys; print(platform.python_version(), "at", sys.executable)') ($(PYTHON_WHY))"
+	@$(PY) -c 'import sys; sys.exit(sys.version_info < (3, 11))' || { \
+	  echo "ERROR: $(PY) is Python $$($(PY) -c 'import platform; print(platform.python_version())'); bellman needs Python 3.11 or newer (3.11, 3.12 and 3.13 are tested): make PYTHON=python3.13 ..."; exit 1; }
+	@echo "using Python $$($(PY) -c 'import platform, sys; print(platform.python_version(), "at", sys.executable)') ($(PYTHON_WHY))"
 	rm -rf $(VENV)
-	$(PYTHON) -m venv $(VENV) || { echo "ERROR: $(PYTHON) -m venv failed (Debian/Ubuntu: sudo apt-get install python3-venv)"; exit 1; }
+	$(PY) -m venv $(VENV) || { echo "ERROR: $(PY) -m venv failed (Debian/Ubuntu: sudo apt-get install python3-venv)"; exit 1; }
 	$(VPY) -m pip install --quiet --disable-pip-version-check --require-hashes --no-deps -r requirements.lock
 	$(VPY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
 	$(VPY) -m pip check
@@ -92,7 +97,7 @@ venv: $(VENV_OK) ## Create .venv from requirements.lock, with the `bellman` Jupy
 
 lock: ## Regenerate requirements.lock from pyproject.toml: one universal hashed lock (needs PyPI)
 	rm -rf build/lockenv
-	$(PYTHON) -m venv build/lockenv
+	$(PY) -m venv build/lockenv
 	build/lockenv/bin/pip install --quiet --disable-pip-version-check uv
 	build/lockenv/bin/uv pip compile pyproject.toml --extra dev --extra bench --generate-hashes \
 	  --universal --fork-strategy fewest --python-version 3.11 --custom-compile-command "make lock" \
