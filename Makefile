@@ -43,7 +43,10 @@ VENV_OK := $(VENV)/.installed
 ifneq ($(filter command line environment environment override,$(origin PYTHON)),)
 ifneq ($(wildcard $(VENV_OK)),)
 ifneq ($(shell $(VPY) -c 'import sys; print(*sys.version_info[:2])' 2>/dev/null),$(shell $(PY) -c 'import sys; print(*sys.version_info[:2])' 2>/dev/null))
-$(shell rm -f $(VENV_OK))
+$(VENV_OK): venv-for-another-python
+.PHONY: venv-for-another-python
+venv-for-another-python:
+	@echo ".venv was made by Python $$($(VPY) -c 'import platform; print(platform.python_version())'), PYTHON=$(PYTHON) is another: rebuilding it"
 endif
 endif
 endif
