@@ -64,6 +64,9 @@ export OMP_NUM_THREADS := 1
 export MKL_NUM_THREADS := 1
 export TQDM_DISABLE := 1
 export PYDEVD_DISABLE_FILE_VALIDATION := 1
+# matplotlib's font cache lists absolute paths of the fonts inside one venv; shared between venvs
+# (~/.cache/matplotlib) it goes stale when one is rebuilt, so each venv keeps its own.
+export MPLCONFIGDIR := $(CURDIR)/$(VENV)/mplconfig
 
 NOTEBOOKS := $(sort $(wildcard notebooks/*.ipynb))
 STEMS := $(notdir $(basename $(NOTEBOOKS)))
