@@ -77,7 +77,7 @@ REPORT_SRC := $(sort $(wildcard report/*.tex report/sections/*.tex))
 # The commit, recorded in a file that changes only when the commit (or cleanliness) does.
 $(shell mkdir -p build && { git rev-parse HEAD 2>/dev/null; git status --porcelain --untracked-files=no 2>/dev/null | sed 's/^/dirty: /'; } > build/.commit.tmp && { cmp -s build/.commit.tmp build/.commit || mv build/.commit.tmp build/.commit; } ; rm -f build/.commit.tmp)
 
-.PHONY: help report test lab kernel clean lock check-reproducible tex-check bench lint venv
+.PHONY: help report test lab kernel clean lock check-reproducible tex-check bench lint venv grade submission-template
 
 help: ## List the targets
 	@echo "Targets (see README.md):"
@@ -179,6 +179,20 @@ lint: $(VENV_OK) ## ruff check and format check of src, tests and notebooks; not
 	$(VPY) -m ruff check src tests notebooks tools
 	$(VPY) -m ruff format --check src tests notebooks tools
 	$(VPY) tools/check_notebooks.py $(NOTEBOOKS)
+
+# --- grading a student's submission (docs/submission.md) ---------------------------------------
+grade: $(VENV_OK) ## Grade one folder (SUBMISSION=<folder>) or every folder in SUBMISSIONS=<dir>
+	+@if [ -n "$(SUBMISSIONS)" ]; then \
+	  $(VPY) -m bellman.grading grade-all "$(SUBMISSIONS)" --out-dir build/grade; \
+	elif [ -n "$(SUBMISSION)" ]; then \
+	  $(VPY) -m bellman.grading grade "$(SUBMISSION)" --out build/grade/results.json; \
+	else \
+	  echo "usage: make grade SUBMISSION=<folder>  or  make grade SUBMISSIONS=<directory of folders>"; \
+	  exit 2; \
+	fi
+
+submission-template: $(VENV_OK) ## Write the submission template to build/grade/submission-template/
+	$(VPY) -m bellman.grading template build/grade/submission-template
 
 # JUPYTER_PATH puts the venv's kernels first, so `bellman` is this checkout's even when a user-level
 # kernelspec of that name exists. Its output is not synced (see MAKEFLAGS above): the URL shows at once.
