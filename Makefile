@@ -176,8 +176,8 @@ test: $(VENV_OK) ## Run every test; ends with one line per homework question
 	$(VPY) -m pytest
 
 lint: $(VENV_OK) ## ruff check and format check of src, tests and notebooks; notebooks without outputs
-	$(VPY) -m ruff check src tests notebooks tools
-	$(VPY) -m ruff format --check src tests notebooks tools
+	$(VPY) -m ruff check src tests benchmarks notebooks tools
+	$(VPY) -m ruff format --check src tests benchmarks notebooks tools
 	$(VPY) tools/check_notebooks.py $(NOTEBOOKS)
 
 # --- grading a student's submission (docs/submission.md) ---------------------------------------
@@ -208,7 +208,7 @@ check-reproducible: ## Build the report twice in two fresh clones and compare ev
 	bash tools/check_reproducible.sh
 
 bench: $(VENV_OK) ## Benchmarks: print speed ratios measured side by side, write build/bench.json
-	$(VPY) -m bellman.bench
+	$(VPY) benchmarks/bench.py
 
 clean: ## Remove build/ (keeps .venv); `rm -rf .venv` removes the environment too
 	rm -rf build
