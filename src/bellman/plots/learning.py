@@ -235,3 +235,58 @@ def plot_eval(
     ax.set_ylim(0, 520)
     ax.grid(True, axis="y", alpha=0.3)
     return ax
+
+
+def plot_bar_episodes(
+    ax: Axes,
+    first: Sequence[int | None],
+    keep: Sequence[int | None],
+    *,
+    budget: int,
+    bar: float = 200.0,
+) -> Axes:
+    """Per training seed: the first episode reaching ``bar`` frames and the one it keeps them from.
+
+    ``first[i]`` and ``keep[i]`` are 1-based episodes of seed ``i`` (None: never within
+    ``budget`` episodes, drawn as a cross at the budget).
+    """
+    if len(first) != len(keep):
+        raise ValueError(f"first and keep must have one entry per seed, got {len(first)}, {len(keep)}")
+    x = np.arange(len(first))
+    for values, marker, color, label in (
+        (first, "o", "tab:blue", f"first episode with ${{\\geq}}{bar:g}$ frames"),
+        (keep, "s", "tab:green", f"every episode from here on ${{\\geq}}{bar:g}$"),
+    ):
+        got = np.asarray([np.nan if v is None else float(v) for v in values])
+        ax.plot(x, got, marker, color=color, ms=3, ls="none", label=label)
+        miss = np.isnan(got)
+        if miss.any():
+            ax.plot(x[miss], [budget] * int(miss.sum()), "x", color=color, ms=4)
+    ax.set_xlabel("training seed (index)")
+    ax.set_ylabel("training episode")
+    ax.set_ylim(0, budget * 1.05)
+    ax.grid(True, axis="y", alpha=0.3)
+    return ax
+
+
+def plot_eval_strip(
+    ax: Axes,
+    eval_min_per_seed: Sequence[Sequence[float]],
+    labels: Sequence[str],
+    *,
+    bar: float = 200.0,
+) -> Axes:
+    """One row per setup: each seed's shortest greedy evaluation episode, as a dot."""
+    if len(eval_min_per_seed) != len(labels):
+        raise ValueError("one row of per-seed minima per label")
+    for i, mins in enumerate(eval_min_per_seed):
+        m = np.asarray(mins, dtype=float)
+        y = i + np.linspace(-0.25, 0.25, max(m.size, 1))[: m.size]
+        ax.plot(m, y, "o", ms=2.5, color=f"C{i}", alpha=0.7)
+    ax.axvline(bar, color="black", ls="--", lw=0.9)
+    ax.set_yticks(range(len(labels)), list(labels))
+    ax.invert_yaxis()
+    ax.set_xlim(0, 520)
+    ax.set_xlabel("shortest greedy evaluation episode of a seed (frames)")
+    ax.grid(True, axis="x", alpha=0.3)
+    return ax

@@ -1,0 +1,355 @@
+"""Q7(ii), CartPole: macros and tables from ``results['cartpole']`` (formatting only).
+
+Every statistic comes from :func:`bellman.experiments.cartpole_study.run` (recorded in
+results.json); this module picks, formats and words them. Every sentence that states a
+property of the numbers takes its words from a :class:`~bellman.reporting.claims.Claims`
+decision, recorded in ``claims_q7_cartpole.json``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from bellman.reporting.claims import Claims
+from bellman.reporting.sections.q7 import bins_tex, bounds_tex, num, schedule_tex, solve_stat
+from bellman.reporting.tex import escape, fmt, fmt_int, macro, tabular
+
+#: Macro name part of each step of the path (letters only).
+PATH_NAMES = {
+    "assignment": "Assignment",
+    "no_position_bins": "NoPositionBins",
+    "optimistic": "Optimistic",
+    "no_epsilon": "NoEpsilon",
+    "constant_alpha": "ConstantAlpha",
+    "mirror": "Mirror",
+}
+PUBLIC_NAMES = {"chan": "Chan", "mutsch": "Mutsch"}
+
+
+def _opt_int(value: float | None, budget: int) -> str:
+    """An episode count, or ``>budget`` when it is beyond the budget (``None``)."""
+    return solve_stat(value, budget, 0)
+
+
+def _run_macros(prefix: str, run: dict[str, Any]) -> list[str]:
+    """The statistics of one run, as macros ``\\<prefix>...``."""
+    hp, sm, st = run["hyperparameters"], run["summary"], run["stats"]
+    budget = hp["n_episodes"]
+    steps_budget = budget * int(hp["max_episode_steps"])
+    return [
+        macro(f"{prefix}Seeds", fmt_int(st["n_seeds"])),
+        macro(f"{prefix}Episodes", fmt_int(budget)),
+        macro(f"{prefix}MeetBar", fmt_int(st["seeds_meeting_bar"])),
+        macro(f"{prefix}AllFiveHundred", fmt_int(st["seeds_all_500"])),
+        macro(f"{prefix}EvalMin", fmt_int(st["eval_min"])),
+        macro(f"{prefix}EvalMean", fmt(st["eval_mean"], 1)),
+        macro(f"{prefix}Solved", fmt_int(sm["n_solved"])),
+        macro(f"{prefix}SolveMedian", solve_stat(sm["episodes_median"], budget)),
+        macro(f"{prefix}SolveWorst", solve_stat(sm["episodes_worst"], budget, 0)),
+        macro(f"{prefix}SolveBest", solve_stat(sm["episodes_best"], budget, 0)),
+        macro(f"{prefix}SolveQOne", solve_stat(sm["episodes_q1"], budget)),
+        macro(f"{prefix}SolveQThree", solve_stat(sm["episodes_q3"], budget)),
+        macro(f"{prefix}StepsMedian", solve_stat(sm["steps_median"], steps_budget, 0)),
+        macro(f"{prefix}FirstMedian", _opt_int(st["first_reaching_bar_median"], budget)),
+        macro(f"{prefix}FirstWorst", _opt_int(st["first_reaching_bar_worst"], budget)),
+        macro(f"{prefix}Reach", fmt_int(st["n_reaching_bar"])),
+        macro(f"{prefix}KeepMedian", _opt_int(st["keeping_bar_from_median"], budget)),
+        macro(f"{prefix}Keep", fmt_int(st["n_keeping_bar"])),
+        macro(f"{prefix}TrainingSteps", fmt_int(st["training_steps"])),
+    ]
+
+
+def _hyper_table(columns: list[tuple[str, dict[str, Any]]]) -> str:
+    rows = []
+
+    def add(name: str, f: Any) -> None:
+        rows.append([name] + [str(f(h)) for _, h in columns])
+
+    add(
+        r"bins ($x\times\dot x\times\theta\times\dot\theta$)",
+        lambda h: f"${bins_tex(h['discretizer'])}$",
+    )
+    add(r"states $|\mathcal{S}|$", lambda h: f"${fmt_int(h['discretizer']['n_states'])}$")
+    add("binned intervals (ends open)", lambda h: bounds_tex(h["discretizer"]))
+    add(r"discount $\gamma$", lambda h: f"${num(h['gamma'])}$")
+    add(r"initial $Q_0(s,a)$", lambda h: f"${fmt(h['q_init'], 2)}$")
+    add(r"step size $\alpha_t$", lambda h: f"${schedule_tex(h['alpha'])}$")
+    add(r"exploration $\varepsilon_t$", lambda h: f"${schedule_tex(h['epsilon'])}$")
+    add("mirrored updates", lambda h: "yes" if h["mirror"] else "no")
+    add(
+        "training episodes per seed",
+        lambda h: (
+            f"${fmt_int(h['n_episodes'])}$"
+            + (" (at most; stop when solved)" if h["stop_when_solved"] else "")
+        ),
+    )
+    width = f"{0.8 / len(columns):.3f}"
+    return tabular(
+        [""] + [name for name, _ in columns],
+        rows,
+        align="p{0.17\\linewidth}" + f"p{{{width}\\linewidth}}" * len(columns),
+    )
+
+
+_HEADER = [
+    "seeds ${\\ge}$bar in every eval.",
+    "all $500$",
+    "eval.\\ min",
+    "first ${\\ge}$bar (median)",
+    "solved",
+    "episodes to solve (median)",
+    "env.\\ steps to solve (median)",
+]
+
+
+def _cells(run: dict[str, Any]) -> list[str]:
+    hp, sm, st = run["hyperparameters"], run["summary"], run["stats"]
+    budget = hp["n_episodes"]
+    n = st["n_seeds"]
+    steps_budget = budget * int(hp["max_episode_steps"])
+    return [
+        f"${st['seeds_meeting_bar']}/{n}$",
+        f"${st['seeds_all_500']}/{n}$",
+        f"${fmt_int(st['eval_min'])}$",
+        f"${_opt_int(st['first_reaching_bar_median'], budget)}$",
+        f"${sm['n_solved']}/{n}$",
+        f"${solve_stat(sm['episodes_median'], budget)}$",
+        f"${solve_stat(sm['steps_median'], steps_budget, 0)}$",
+    ]
+
+
+def _path_table(path: dict[str, Any]) -> str:
+    rows = []
+    for k, row in enumerate(path["rows"]):
+        label = escape(row["what"]) if k == 0 else f"+ {escape(row['what'])}"
+        rows.append([f"{k}", label] + _cells(row))
+    return tabular(["", "setup"] + _HEADER, rows, align="rp{0.26\\linewidth}ccrrrrr")
+
+
+def _compare_table(cp: dict[str, Any]) -> str:
+    by_key = {r["key"]: r for r in cp["path"]["rows"]}
+    rows = [
+        ["the assignment's setup"] + _cells(cp["assignment_setup"]),
+        ["ours without the mirror"] + _cells(by_key["constant_alpha"]),
+        ["ours"] + _cells(cp),
+        ["ours, single-environment driver"] + _cells(cp["scalar"]),
+    ]
+    for key in cp["public_order"]:
+        src = cp["public"][key]["source"]
+        rows.append([f"{escape(src['author'])} (re-implemented)"] + _cells(cp["public"][key]))
+    return tabular(["setup"] + _HEADER, rows, align="p{0.22\\linewidth}ccrrrrr")
+
+
+def _path_macros(c: Claims, path: dict[str, Any]) -> list[str]:
+    m: list[str] = []
+    for row in path["rows"]:
+        name = PATH_NAMES[row["key"]]
+        prefix = f"QSevenPath{name}"
+        m += _run_macros(prefix, row)
+        ch = row.get("change")
+        if ch is None:
+            continue
+        ratio = ch["solve_median_ratio"]
+        if ratio is None:
+            m.append(macro(f"{prefix}SolveChange", "changes by an amount beyond the budget"))
+        else:
+            m.append(
+                macro(
+                    f"{prefix}SolveChange",
+                    c.choose(
+                        f"{prefix}SolveChange",
+                        ratio >= 1.0,
+                        f"falls {fmt(ratio, 1)}-fold",
+                        f"rises {fmt(1.0 / ratio, 1)}-fold",
+                        ratio=ratio,
+                    ),
+                )
+            )
+        for what in ("seeds_meeting_bar", "seeds_all_500"):
+            delta = ch[what]
+            word = c.choose(
+                f"{prefix}{what}",
+                delta != 0,
+                ("rises" if delta > 0 else "falls") + f" by ${abs(delta)}$",
+                "stays the same",
+                delta=delta,
+            )
+            tag = "MeetBarChange" if what == "seeds_meeting_bar" else "AllFiveHundredChange"
+            m.append(macro(f"{prefix}{tag}", word))
+    return m
+
+
+def _sensitivity_macros(c: Claims, tag: str, sens: dict[str, Any], ours_bins: list[int]) -> list:
+    med, solved = sens["median_episodes"], sens["n_solved"]
+    letters = "ABCDEFGHIJ"
+    p = f"QSevenSens{tag}"
+    m = [
+        macro(f"{p}Cells", fmt_int(sens["n_cells"])),
+        macro(f"{p}CellsAllSolved", fmt_int(sens["cells_all_solved"])),
+    ]
+    for i, row in enumerate(med):
+        for j, v in enumerate(row):
+            m.append(macro(f"{p}Median{letters[i]}{letters[j]}", solve_stat(v, sens["n_episodes"])))
+            m.append(macro(f"{p}Solved{letters[i]}{letters[j]}", fmt_int(solved[i][j])))
+    if "best_cell" in sens:
+        bi, bj = sens["best_cell"]
+        m += [
+            macro(f"{p}BestMedian", fmt(med[bi][bj], 1)),
+            macro(f"{p}BestBins", bins_tex({"bins": sens["bins"][bi]})),
+            macro(f"{p}BestAlpha", schedule_tex(sens["alpha"][bj])),
+            macro(f"{p}Min", fmt(sens["median_min"], 1)),
+            macro(f"{p}Max", fmt(sens["median_max"], 1)),
+        ]
+        ours_row = sens["bins"].index(ours_bins) if ours_bins in sens["bins"] else None
+        m.append(
+            c.word(
+                f"{p}OursBest",
+                ours_row == bi,
+                "is the fastest cell of the grid",
+                "is not the fastest cell of the grid",
+                ours_row=ours_row,
+                best_cell=[bi, bj],
+            )
+        )
+    return m
+
+
+def render(results: dict[str, Any]) -> dict[str, str]:
+    """Render Q7(ii)'s macros, tables and claims from ``results['cartpole']``."""
+    cp = results["cartpole"]
+    c = Claims("q7_cartpole")
+    study = cp["study"]
+    hp = cp["hyperparameters"]
+    a = cp["assignment_setup"]
+    ast = a["stats"]
+    bar = study["bar_frames"]
+    m: list[str] = [
+        macro("QSevenSeeds", fmt_int(len(study["seeds"]))),
+        macro("QSevenSeedFirst", str(study["seeds"][0])),
+        macro("QSevenSeedLast", str(study["seeds"][-1])),
+        macro("QSevenEvalEpisodes", fmt_int(study["eval_episodes"])),
+        macro("QSevenEvalSeedFirst", fmt_int(study["eval_seed_base"])),
+        macro("QSevenEvalSeedLast", fmt_int(study["eval_seed_base"] + study["eval_episodes"] - 1)),
+        macro("QSevenBar", fmt_int(bar)),
+        macro("QSevenTuneSeedFirst", fmt_int(study["tuning_seeds"][0])),
+        macro("QSevenTuneSeedLast", fmt_int(study["tuning_seeds"][-1])),
+        macro("QSevenTuneEvalFirst", fmt_int(study["tuning_eval_seed_base"])),
+        macro(
+            "QSevenTuneEvalLast",
+            fmt_int(study["tuning_eval_seed_base"] + study["eval_episodes"] - 1),
+        ),
+        macro("QSevenTuneCandidates", fmt_int(study["n_candidates"])),
+        macro("QSevenPathBudget", fmt_int(study["path_budget"])),
+        macro("QSevenPublicBudget", fmt_int(study["public_budget"])),
+        macro("QSevenSolvedThreshold", fmt_int(hp["solved_threshold"])),
+        macro("QSevenSolvedWindow", fmt_int(hp["solved_window"])),
+        macro("QSevenAssignmentFrames", fmt_int(hp["assignment_frames"])),
+        macro("QSevenMaxFrames", fmt_int(hp["max_episode_steps"])),
+        macro("QSevenThetaDeg", fmt(hp["theta_threshold_degrees"], 0)),
+        macro("QSevenXThreshold", fmt(hp["x_threshold"], 1)),
+        # ours
+        macro("QSevenGamma", num(hp["gamma"])),
+        macro("QSevenQInit", fmt(hp["q_init"], 2)),
+        macro("QSevenAlpha", schedule_tex(hp["alpha"])),
+        macro("QSevenEpsilon", schedule_tex(hp["epsilon"])),
+        macro("QSevenBins", bins_tex(hp["discretizer"])),
+        macro("QSevenStates", fmt_int(hp["discretizer"]["n_states"])),
+        macro("QSevenBounds", bounds_tex(hp["discretizer"])),
+    ]
+    m += _run_macros("QSevenOurs", cp)
+    m += _run_macros("QSevenScalar", cp["scalar"])
+    m += [
+        macro("QSevenScalarSeedFirst", str(cp["scalar"]["seeds"][0])),
+        macro("QSevenScalarSeedLast", str(cp["scalar"]["seeds"][-1])),
+    ]
+    # the assignment's setup
+    ahp = a["hyperparameters"]
+    m += _run_macros("QSevenAsg", a)
+    m += [
+        macro("QSevenAsgBins", bins_tex(ahp["discretizer"])),
+        macro("QSevenAsgStates", fmt_int(ahp["discretizer"]["n_states"])),
+        macro("QSevenAsgBounds", bounds_tex(ahp["discretizer"])),
+        macro("QSevenAsgGamma", num(ahp["gamma"])),
+        macro("QSevenAsgAlpha", schedule_tex(ahp["alpha"])),
+        macro("QSevenAsgEpsilon", schedule_tex(ahp["epsilon"])),
+        macro("QSevenAsgDecay", fmt_int(ahp["epsilon"]["steps"])),
+        macro("QSevenAsgEpsilonEnd", num(ahp["epsilon"]["end"])),
+    ]
+    every = ast["every_seed_meets_bar"]
+    n = ast["n_seeds"]
+    m.append(
+        c.word(
+            "QSevenAsgVerdict",
+            every,
+            f"the greedy policy of every one of the ${n}$ seeds lasts at least ${bar}$ frames "
+            "in every evaluation episode: the assignment's bar is met on every seed",
+            f"the greedy policy of ${ast['seeds_meeting_bar']}$ of the ${n}$ seeds lasts at "
+            f"least ${bar}$ frames in every evaluation episode; the assignment's bar is not "
+            "met on every seed",
+            seeds_meeting_bar=ast["seeds_meeting_bar"],
+            n_seeds=n,
+        )
+    )
+    failing = ast["failing_seeds"]
+    m.append(
+        macro(
+            "QSevenAsgFailing",
+            c.choose(
+                "QSevenAsgFailing",
+                not failing,
+                "",
+                "The seeds that fail it ("
+                + ", ".join(f"${s}$" for s in failing)
+                + ") are kept in every statistic.",
+                failing=failing,
+            ),
+        )
+    )
+    m += _path_macros(c, cp["path"])
+    for key, name in PUBLIC_NAMES.items():
+        m += _run_macros(f"QSeven{name}", cp["public"][key])
+    # ours against the re-implemented public setups, at the median of episodes to solve
+    ours_med = cp["summary"]["episodes_median"]
+    for key, name in PUBLIC_NAMES.items():
+        pm = cp["public"][key]["summary"]["episodes_median"]
+        faster = ours_med is not None and (pm is None or ours_med < pm)
+        m.append(
+            c.word(
+                f"QSevenOursVs{name}",
+                faster,
+                "fewer",
+                "no fewer",
+                ours_median=ours_med,
+                public_median=pm,
+            )
+        )
+    # the mirror's own row beside the mirrored one
+    nm = {r["key"]: r for r in cp["path"]["rows"]}["constant_alpha"]["stats"]
+    m.append(
+        c.word(
+            "QSevenMirrorHelps",
+            cp["stats"]["seeds_all_500"] >= nm["seeds_all_500"],
+            "at least as many",
+            "fewer",
+            mirrored=cp["stats"]["seeds_all_500"],
+            no_mirror=nm["seeds_all_500"],
+        )
+    )
+    ours_bins = list(hp["discretizer"]["bins"])
+    m += [
+        macro("QSevenSensSeeds", fmt_int(len(cp["sensitivity"]["mirror"]["seeds"]))),
+        macro("QSevenSensBudget", fmt_int(cp["sensitivity"]["mirror"]["n_episodes"])),
+    ]
+    m += _sensitivity_macros(c, "Mirror", cp["sensitivity"]["mirror"], ours_bins)
+    m += _sensitivity_macros(c, "NoMirror", cp["sensitivity"]["no_mirror"], ours_bins)
+    columns = [("the assignment's", ahp), ("ours", hp)] + [
+        (f"{escape(cp['public'][k]['source']['author'])}", cp["public"][k]["hyperparameters"])
+        for k in cp["public_order"]
+    ]
+    return {
+        "q7_cartpole_macros.tex": "".join(m),
+        "q7_hyper_table.tex": _hyper_table(columns),
+        "q7_path_table.tex": _path_table(cp["path"]),
+        "q7_compare_table.tex": _compare_table(cp),
+        "claims_q7_cartpole.json": c.record(),
+    }
