@@ -81,11 +81,15 @@ CHAN = {
     "author": "Matthew Chan",
     "title": "Cart-Pole Balancing with Q-Learning",
     "url": "https://medium.com/@tuzzer/cart-pole-balancing-with-q-learning-b54c6068d947",
+    "original_env": "CartPole-v0",
+    "original_max_frames": 200,
 }
 MUTSCH = {
     "author": "Ferdinand Mütsch",
     "title": "CartPole with Q-Learning -- First experiences with OpenAI Gym",
     "url": "https://dev.to/n1try/cartpole-with-q-learning---first-experiences-with-openai-gym",
+    "original_env": "CartPole-v0",
+    "original_max_frames": 200,
 }
 
 
@@ -473,6 +477,10 @@ class StudyResult:
             for (key, res), src in zip(self.public.items(), (CHAN, MUTSCH), strict=True)
         }
         out["public_order"] = list(self.public)
+        out["public_clips"] = {
+            "x_dot": PUBLIC_X_DOT,
+            "theta_dot_degrees": math.degrees(PUBLIC_THETA_DOT),
+        }
         out["study"]["n_candidates"] = len(assignment_candidates(self.study))
         out["sensitivity"] = {
             key: grid | _sensitivity_stats(grid) for key, grid in self.sensitivity.items()
@@ -540,8 +548,9 @@ def _sensitivity_stats(sens: dict[str, Any]) -> dict[str, Any]:
 
 def run(study: CartPoleStudy, progress: bool = True) -> StudyResult:
     """Run every part of the study (batched trainer, but the single-environment cross-check)."""
-    path = [(key, what, run_batched(cfg, progress=progress)) for key, what, cfg in
-            path_configs(study)]
+    path = [
+        (key, what, run_batched(cfg, progress=progress)) for key, what, cfg in path_configs(study)
+    ]
     ours = run_batched(study_ours(study), progress=progress)
     ours_no_mirror = run_batched(
         study_ours(study, mirror=False, name="ours without the mirror"), progress=progress

@@ -251,7 +251,9 @@ def plot_bar_episodes(
     ``budget`` episodes, drawn as a cross at the budget).
     """
     if len(first) != len(keep):
-        raise ValueError(f"first and keep must have one entry per seed, got {len(first)}, {len(keep)}")
+        raise ValueError(
+            f"first and keep must have one entry per seed, got {len(first)} and {len(keep)}"
+        )
     x = np.arange(len(first))
     for values, marker, color, label in (
         (first, "o", "tab:blue", f"first episode with ${{\\geq}}{bar:g}$ frames"),

@@ -9,20 +9,14 @@ from typing import Any
 
 import numpy as np
 
-from bellman.reporting.tex import escape, fmt, fmt_int, fmt_sci, macro, tabular
+from bellman.reporting.claims import Claims
+from bellman.reporting.tex import fmt, fmt_int, fmt_sci, macro, tabular
 
 VAR_TEX = {
     "cart_position": r"$x$",
     "cart_velocity": r"$\dot x$",
     "pole_angle": r"$\theta$",
     "pole_angular_velocity": r"$\dot\theta$",
-}
-_SCHEDULE_NAMES = {
-    "constant": "constant",
-    "linear": "linear decay",
-    "exponential": "exponential decay",
-    "logarithmic": "logarithmic decay",
-    "inverse_time": "inverse-time decay",
 }
 
 
@@ -145,7 +139,30 @@ def render(results: dict[str, Any]) -> dict[str, str]:
         m.append(macro(f"QSevenChainEpisodesToE{name}", fmt_int(k) if k else "--"))
         m.append(macro(f"QSevenChainLevel{name}", fmt_sci(level, 0).replace("1 \\times ", "")))
     m.append(macro("QSevenChainPairs", fmt_int(np.asarray(ch["q_star"]).size)))
+    m.append(macro("QSevenChainStates", fmt_int(len(ch["states"]))))
+    c = Claims("q7")
+    untried = int(np.sum(np.asarray(ch["visits_no_exploration"]) == 0))
+    c.require(
+        "untried_without_exploration",
+        "without exploration some pairs are never tried (condition 1 fails)",
+        untried >= 1,
+        untried=untried,
+    )
+    c.require(
+        "exploration_converges_closer",
+        "with exploration the error ends far below the error without it",
+        ch["q_error_final"] < 1e-3 * ch["q_error_final_no_exploration"],
+        explore=ch["q_error_final"],
+        no_explore=ch["q_error_final_no_exploration"],
+    )
+    epsilon = cfg["epsilon"]
+    c.require(
+        "chain_epsilon_positive_constant",
+        "the chain explores with a constant epsilon > 0 (the per-pair argument uses it)",
+        epsilon["kind"] == "constant" and epsilon["value"] > 0,
+        epsilon=epsilon,
+    )
     out["q7_chain_q.tex"] = _chain_table(ch)
-
     out["q7_macros.tex"] = "".join(m)
+    out["claims_q7.json"] = c.record()
     return out

@@ -127,10 +127,9 @@ def _path_table(path: dict[str, Any]) -> str:
 
 
 def _compare_table(cp: dict[str, Any]) -> str:
-    by_key = {r["key"]: r for r in cp["path"]["rows"]}
     rows = [
         ["the assignment's setup"] + _cells(cp["assignment_setup"]),
-        ["ours without the mirror"] + _cells(by_key["constant_alpha"]),
+        ["ours without the mirror"] + _cells(cp["no_mirror"]),
         ["ours"] + _cells(cp),
         ["ours, single-environment driver"] + _cells(cp["scalar"]),
     ]
@@ -153,18 +152,18 @@ def _path_macros(c: Claims, path: dict[str, Any]) -> list[str]:
         if ratio is None:
             m.append(macro(f"{prefix}SolveChange", "changes by an amount beyond the budget"))
         else:
-            m.append(
-                macro(
-                    f"{prefix}SolveChange",
-                    c.choose(
-                        f"{prefix}SolveChange",
-                        ratio >= 1.0,
-                        f"falls {fmt(ratio, 1)}-fold",
-                        f"rises {fmt(1.0 / ratio, 1)}-fold",
-                        ratio=ratio,
-                    ),
-                )
+            moved = c.choose(
+                f"{prefix}SolveMoves", ratio != 1.0, "moves", "stays the same", ratio=ratio
             )
+            if moved == "moves":
+                moved = c.choose(
+                    f"{prefix}SolveChange",
+                    ratio > 1.0,
+                    f"falls {fmt(ratio, 1)}-fold",
+                    f"rises {fmt(1.0 / ratio, 1)}-fold",
+                    ratio=ratio,
+                )
+            m.append(macro(f"{prefix}SolveChange", moved))
         for what in ("seeds_meeting_bar", "seeds_all_500"):
             delta = ch[what]
             word = c.choose(
@@ -274,6 +273,8 @@ def render(results: dict[str, Any]) -> dict[str, str]:
         macro("QSevenAsgEpsilon", schedule_tex(ahp["epsilon"])),
         macro("QSevenAsgDecay", fmt_int(ahp["epsilon"]["steps"])),
         macro("QSevenAsgEpsilonEnd", num(ahp["epsilon"]["end"])),
+        macro("QSevenAsgEpsilonStart", num(ahp["epsilon"]["start"])),
+        macro("QSevenAsgQInit", num(ahp["q_init"])),
     ]
     every = ast["every_seed_meets_bar"]
     n = ast["n_seeds"]
@@ -306,8 +307,25 @@ def render(results: dict[str, Any]) -> dict[str, str]:
         )
     )
     m += _path_macros(c, cp["path"])
+    m += _run_macros("QSevenNoMirror", cp["no_mirror"])
     for key, name in PUBLIC_NAMES.items():
-        m += _run_macros(f"QSeven{name}", cp["public"][key])
+        pub = cp["public"][key]
+        php = pub["hyperparameters"]
+        m += _run_macros(f"QSeven{name}", pub)
+        m += [
+            macro(f"QSeven{name}Bins", bins_tex(php["discretizer"])),
+            macro(f"QSeven{name}Alpha", schedule_tex(php["alpha"])),
+            macro(f"QSeven{name}Epsilon", schedule_tex(php["epsilon"])),
+            macro(f"QSeven{name}Gamma", num(php["gamma"])),
+            macro(f"QSeven{name}QInit", num(php["q_init"])),
+            macro(f"QSeven{name}OriginalFrames", fmt_int(pub["source"]["original_max_frames"])),
+            macro(f"QSeven{name}OriginalEnv", escape(pub["source"]["original_env"])),
+        ]
+    clips = cp["public_clips"]
+    m += [
+        macro("QSevenPublicXDot", num(clips["x_dot"])),
+        macro("QSevenPublicThetaDotDeg", num(clips["theta_dot_degrees"])),
+    ]
     # ours against the re-implemented public setups, at the median of episodes to solve
     ours_med = cp["summary"]["episodes_median"]
     for key, name in PUBLIC_NAMES.items():
@@ -324,7 +342,7 @@ def render(results: dict[str, Any]) -> dict[str, str]:
             )
         )
     # the mirror's own row beside the mirrored one
-    nm = {r["key"]: r for r in cp["path"]["rows"]}["constant_alpha"]["stats"]
+    nm = cp["no_mirror"]["stats"]
     m.append(
         c.word(
             "QSevenMirrorHelps",
