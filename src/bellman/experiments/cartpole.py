@@ -385,23 +385,14 @@ def run(config: CartPoleConfig, progress: bool = True) -> CartPoleResult:
     return CartPoleResult(config, results)
 
 
-#: What the peer setup is reported to reach (not computed here; quoted for comparison with our
-#: re-implementation of it): the solved bar after a median of 285 training episodes over 20
-#: seeds, the worst seed at 310, about 65,000 environment steps.
-PEER_PUBLISHED: dict[str, Any] = {
-    "seeds": 20,
-    "episodes_median": 285,
-    "episodes_worst": 310,
-    "env_steps_about": 65_000,
-}
-
-
 def peer_config(**overrides: Any) -> CartPoleConfig:
-    """The best published tabular setup we know, re-implemented: bins on theta, theta_dot only.
+    """A small log-decayed setup binning theta and theta_dot only (used by the driver's tests).
 
-    1 x 1 x 6 x 12 bins over the observation space's angle range (+-24 degrees) and +-50
-    degrees/s of angular velocity; alpha and epsilon both
-    ``max(0.01, min(1, 1 - log10((t + 1) / 25)))`` per episode; gamma = 1; Q starting at 0.
+    1 x 1 x 6 x 12 equal bins over +-24 degrees of angle and +-50 degrees/s of angular
+    velocity; alpha and epsilon both ``max(0.01, min(1, 1 - log10((t + 1) / 25)))`` per
+    episode; gamma = 1; Q starting at 0. It is *not* a re-implementation of a published
+    setup: those are :func:`bellman.experiments.cartpole_study.chan_config` and
+    :func:`~bellman.experiments.cartpole_study.mutsch_config`, which bucket by rounding.
     """
     base: dict[str, Any] = dict(
         bins=(1, 1, 6, 12),
@@ -447,41 +438,6 @@ def ours_config(**overrides: Any) -> CartPoleConfig:
     return CartPoleConfig(**base)
 
 
-def ablation_configs(base: CartPoleConfig) -> dict[str, tuple[str, CartPoleConfig]]:
-    """Variants of ``base`` that each undo one design choice: ``{key: (what changed, config)}``.
-
-    Everything else is ``base``'s: the seeds, the training budget (each variant trains for
-    ``base.n_episodes`` episodes, as ``base`` does) and the greedy evaluation of the final
-    table, so a row of the ablation differs from ``base`` in the one change it names.
-    """
-    common: dict[str, Any] = {}
-    peer = peer_config()
-    variants: dict[str, tuple[str, dict[str, Any]]] = {
-        "no_mirror": ("no mirrored updates", dict(mirror=False)),
-        "zero_init": ("Q starts at 0 (not optimistic)", dict(q_init=0.0)),
-        "zero_init_log_eps": (
-            "Q starts at 0, epsilon log-decayed as the peer's",
-            dict(q_init=0.0, epsilon=peer.epsilon),
-        ),
-        "no_cart_velocity": (
-            "cart velocity not binned",
-            dict(bins=(1, 1) + tuple(base.bins[2:])),  # type: ignore[arg-type]
-        ),
-        "peer_bins": (
-            "the peer's bins and bounds",
-            dict(bins=peer.bins, low=peer.low, high=peer.high),
-        ),
-        "log_alpha_eps": (
-            "alpha and epsilon log-decayed as the peer's",
-            dict(alpha=peer.alpha, epsilon=peer.epsilon),
-        ),
-    }
-    return {
-        key: (what, CartPoleConfig(**{**_fields(base), **change, **common, "name": key}))
-        for key, (what, change) in variants.items()
-    }
-
-
 def _fields(config: CartPoleConfig) -> dict[str, Any]:
     return {f: getattr(config, f) for f in config.__dataclass_fields__}
 
@@ -491,12 +447,10 @@ __all__ = [
     "CartPoleConfig",
     "CartPoleResult",
     "Constant",
-    "PEER_PUBLISHED",
     "SOLVED_THRESHOLD",
     "SOLVED_WINDOW",
     "SeedResult",
     "TrainResult",
-    "ablation_configs",
     "episodes_to_solve",
     "evaluate",
     "ours_config",
