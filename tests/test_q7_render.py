@@ -150,7 +150,7 @@ def test_ours_public_and_mirror_words_by_hand(rendered):
     assert m["QSevenChanMeetBar"] == "1"  # shortest episodes 100 (fails) and 300 (meets)
     assert m["QSevenChanBins"] == r"1\times1\times6\times3"
     assert m["QSevenPublicThetaDotDeg"] == "50"
-    assert m["QSevenSensMirrorCellsAllSolved"] == "1"
+    assert m["QSevenSensMirrorCellsAllSolved"] == "1"  # only the first cell solves both seeds
     assert m["QSevenSensMirrorBestMedian"] == "105.0"
     assert m["QSevenSensMirrorOursBest"] == "is not the fastest cell of the grid"
     assert "Matthew Chan (re-implemented)" in rendered["q7_compare_table.tex"]

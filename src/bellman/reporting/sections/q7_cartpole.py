@@ -31,32 +31,61 @@ def _opt_int(value: float | None, budget: int) -> str:
     return solve_stat(value, budget, 0)
 
 
-def _run_macros(prefix: str, run: dict[str, Any]) -> list[str]:
-    """The statistics of one run, as macros ``\\<prefix>...``."""
+def _run_macros(prefix: str, run: dict[str, Any], fields: tuple[str, ...]) -> list[str]:
+    """The statistics ``fields`` of one run, as macros ``\\<prefix><field>``."""
     hp, sm, st = run["hyperparameters"], run["summary"], run["stats"]
     budget = hp["n_episodes"]
     steps_budget = budget * int(hp["max_episode_steps"])
-    return [
-        macro(f"{prefix}Seeds", fmt_int(st["n_seeds"])),
-        macro(f"{prefix}Episodes", fmt_int(budget)),
-        macro(f"{prefix}MeetBar", fmt_int(st["seeds_meeting_bar"])),
-        macro(f"{prefix}AllFiveHundred", fmt_int(st["seeds_all_500"])),
-        macro(f"{prefix}EvalMin", fmt_int(st["eval_min"])),
-        macro(f"{prefix}EvalMean", fmt(st["eval_mean"], 1)),
-        macro(f"{prefix}Solved", fmt_int(sm["n_solved"])),
-        macro(f"{prefix}SolveMedian", solve_stat(sm["episodes_median"], budget)),
-        macro(f"{prefix}SolveWorst", solve_stat(sm["episodes_worst"], budget, 0)),
-        macro(f"{prefix}SolveBest", solve_stat(sm["episodes_best"], budget, 0)),
-        macro(f"{prefix}SolveQOne", solve_stat(sm["episodes_q1"], budget)),
-        macro(f"{prefix}SolveQThree", solve_stat(sm["episodes_q3"], budget)),
-        macro(f"{prefix}StepsMedian", solve_stat(sm["steps_median"], steps_budget, 0)),
-        macro(f"{prefix}FirstMedian", _opt_int(st["first_reaching_bar_median"], budget)),
-        macro(f"{prefix}FirstWorst", _opt_int(st["first_reaching_bar_worst"], budget)),
-        macro(f"{prefix}Reach", fmt_int(st["n_reaching_bar"])),
-        macro(f"{prefix}KeepMedian", _opt_int(st["keeping_bar_from_median"], budget)),
-        macro(f"{prefix}Keep", fmt_int(st["n_keeping_bar"])),
-        macro(f"{prefix}TrainingSteps", fmt_int(st["training_steps"])),
-    ]
+    values = {
+        "Seeds": lambda: fmt_int(st["n_seeds"]),
+        "Episodes": lambda: fmt_int(budget),
+        "MeetBar": lambda: fmt_int(st["seeds_meeting_bar"]),
+        "AllFiveHundred": lambda: fmt_int(st["seeds_all_500"]),
+        "EvalMin": lambda: fmt_int(st["eval_min"]),
+        "EvalMean": lambda: fmt(st["eval_mean"], 1),
+        "Solved": lambda: fmt_int(sm["n_solved"]),
+        "SolveMedian": lambda: solve_stat(sm["episodes_median"], budget),
+        "SolveWorst": lambda: solve_stat(sm["episodes_worst"], budget, 0),
+        "SolveQOne": lambda: solve_stat(sm["episodes_q1"], budget),
+        "SolveQThree": lambda: solve_stat(sm["episodes_q3"], budget),
+        "StepsMedian": lambda: solve_stat(sm["steps_median"], steps_budget, 0),
+        "FirstMedian": lambda: _opt_int(st["first_reaching_bar_median"], budget),
+        "FirstWorst": lambda: _opt_int(st["first_reaching_bar_worst"], budget),
+        "KeepMedian": lambda: _opt_int(st["keeping_bar_from_median"], budget),
+        "Keep": lambda: fmt_int(st["n_keeping_bar"]),
+    }
+    return [macro(f"{prefix}{f}", values[f]()) for f in fields]
+
+
+#: Which statistics the report quotes of each run (the rest are in the tables).
+OURS_FIELDS = (
+    "Seeds",
+    "Episodes",
+    "MeetBar",
+    "AllFiveHundred",
+    "EvalMin",
+    "Solved",
+    "SolveMedian",
+    "SolveWorst",
+    "SolveQOne",
+    "SolveQThree",
+    "StepsMedian",
+)
+ASSIGNMENT_FIELDS = (
+    "Seeds",
+    "Episodes",
+    "AllFiveHundred",
+    "EvalMin",
+    "EvalMean",
+    "Solved",
+    "SolveMedian",
+    "FirstMedian",
+    "FirstWorst",
+    "KeepMedian",
+    "Keep",
+)
+PUBLIC_FIELDS = ("Seeds", "MeetBar", "AllFiveHundred", "Solved", "SolveMedian")
+PATH_FIELDS = ("MeetBar", "AllFiveHundred", "SolveMedian")
 
 
 def _hyper_table(columns: list[tuple[str, dict[str, Any]]]) -> str:
@@ -144,10 +173,10 @@ def _path_macros(c: Claims, path: dict[str, Any]) -> list[str]:
     for row in path["rows"]:
         name = PATH_NAMES[row["key"]]
         prefix = f"QSevenPath{name}"
-        m += _run_macros(prefix, row)
         ch = row.get("change")
-        if ch is None:
+        if ch is None:  # row 0, the assignment's setup, is quoted as \\QSevenAsg...
             continue
+        m += _run_macros(prefix, row, PATH_FIELDS)
         ratio = ch["solve_median_ratio"]
         if ratio is None:
             m.append(macro(f"{prefix}SolveChange", "changes by an amount beyond the budget"))
@@ -179,25 +208,18 @@ def _path_macros(c: Claims, path: dict[str, Any]) -> list[str]:
 
 
 def _sensitivity_macros(c: Claims, tag: str, sens: dict[str, Any], ours_bins: list[int]) -> list:
-    med, solved = sens["median_episodes"], sens["n_solved"]
-    letters = "ABCDEFGHIJ"
+    med = sens["median_episodes"]
     p = f"QSevenSens{tag}"
     m = [
         macro(f"{p}Cells", fmt_int(sens["n_cells"])),
         macro(f"{p}CellsAllSolved", fmt_int(sens["cells_all_solved"])),
     ]
-    for i, row in enumerate(med):
-        for j, v in enumerate(row):
-            m.append(macro(f"{p}Median{letters[i]}{letters[j]}", solve_stat(v, sens["n_episodes"])))
-            m.append(macro(f"{p}Solved{letters[i]}{letters[j]}", fmt_int(solved[i][j])))
     if "best_cell" in sens:
         bi, bj = sens["best_cell"]
         m += [
             macro(f"{p}BestMedian", fmt(med[bi][bj], 1)),
             macro(f"{p}BestBins", bins_tex({"bins": sens["bins"][bi]})),
             macro(f"{p}BestAlpha", schedule_tex(sens["alpha"][bj])),
-            macro(f"{p}Min", fmt(sens["median_min"], 1)),
-            macro(f"{p}Max", fmt(sens["median_max"], 1)),
         ]
         ours_row = sens["bins"].index(ours_bins) if ours_bins in sens["bins"] else None
         m.append(
@@ -255,15 +277,14 @@ def render(results: dict[str, Any]) -> dict[str, str]:
         macro("QSevenStates", fmt_int(hp["discretizer"]["n_states"])),
         macro("QSevenBounds", bounds_tex(hp["discretizer"])),
     ]
-    m += _run_macros("QSevenOurs", cp)
-    m += _run_macros("QSevenScalar", cp["scalar"])
+    m += _run_macros("QSevenOurs", cp, OURS_FIELDS)
     m += [
         macro("QSevenScalarSeedFirst", str(cp["scalar"]["seeds"][0])),
         macro("QSevenScalarSeedLast", str(cp["scalar"]["seeds"][-1])),
     ]
     # the assignment's setup
     ahp = a["hyperparameters"]
-    m += _run_macros("QSevenAsg", a)
+    m += _run_macros("QSevenAsg", a, ASSIGNMENT_FIELDS)
     m += [
         macro("QSevenAsgBins", bins_tex(ahp["discretizer"])),
         macro("QSevenAsgStates", fmt_int(ahp["discretizer"]["n_states"])),
@@ -307,20 +328,23 @@ def render(results: dict[str, Any]) -> dict[str, str]:
         )
     )
     m += _path_macros(c, cp["path"])
-    m += _run_macros("QSevenNoMirror", cp["no_mirror"])
+    m += _run_macros("QSevenNoMirror", cp["no_mirror"], ("AllFiveHundred",))
     for key, name in PUBLIC_NAMES.items():
         pub = cp["public"][key]
         php = pub["hyperparameters"]
-        m += _run_macros(f"QSeven{name}", pub)
+        m += _run_macros(f"QSeven{name}", pub, PUBLIC_FIELDS)
         m += [
             macro(f"QSeven{name}Bins", bins_tex(php["discretizer"])),
             macro(f"QSeven{name}Alpha", schedule_tex(php["alpha"])),
             macro(f"QSeven{name}Epsilon", schedule_tex(php["epsilon"])),
             macro(f"QSeven{name}Gamma", num(php["gamma"])),
             macro(f"QSeven{name}QInit", num(php["q_init"])),
-            macro(f"QSeven{name}OriginalFrames", fmt_int(pub["source"]["original_max_frames"])),
-            macro(f"QSeven{name}OriginalEnv", escape(pub["source"]["original_env"])),
         ]
+    chan = cp["public"]["chan"]["source"]
+    m += [
+        macro("QSevenPublicOriginalFrames", fmt_int(chan["original_max_frames"])),
+        macro("QSevenPublicOriginalEnv", escape(chan["original_env"])),
+    ]
     clips = cp["public_clips"]
     m += [
         macro("QSevenPublicXDot", num(clips["x_dot"])),
