@@ -108,7 +108,7 @@ def rendered():
 def test_assignment_macros_by_hand(rendered):
     m = _macros(rendered["q7_cartpole_macros.tex"])
     assert m["QSevenAsgSeeds"] == "2"
-    assert m["QSevenAsgMeetBar"] == "1"  # seed 0's shortest is 220, seed 1's is 150
+    assert "policy of $1$ of the $2$ seeds" in m["QSevenAsgVerdict"]  # shortest: 220, 150
     assert m["QSevenAsgAllFiveHundred"] == "0"
     assert m["QSevenAsgEvalMin"] == "150"
     assert m["QSevenAsgEvalMean"] == "342.5"  # (220 + 500 + 500 + 150) / 4
