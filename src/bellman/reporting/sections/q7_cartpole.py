@@ -371,8 +371,8 @@ def render(results: dict[str, Any]) -> dict[str, str]:
         c.word(
             "QSevenMirrorHelps",
             cp["stats"]["seeds_all_500"] >= nm["seeds_all_500"],
-            "at least as many",
-            "fewer",
+            "no more",
+            "more",
             mirrored=cp["stats"]["seeds_all_500"],
             no_mirror=nm["seeds_all_500"],
         )
