@@ -411,13 +411,14 @@ def run_stats(res: CartPoleResult, bar: int) -> dict[str, Any]:
 
     Per seed: the first episode reaching ``bar`` frames and the episode from which it keeps
     them; their medians over seeds (a seed that never does counts as beyond the budget);
-    how many seeds' greedy policies last at least ``bar`` frames, and all 500, in every
-    evaluation episode.
+    how many seeds' greedy policies last at least ``bar`` frames, and all of CartPole-v1's
+    500, in every evaluation episode.
     """
     first = [first_reaching(s.frames, bar) for s in res.seeds]
     keep = [keeping_from(s.frames, bar) for s in res.seeds]
     ev = np.asarray([s.eval_frames for s in res.seeds])
     mins = ev.min(axis=1)
+    full = int(res.config.to_dict()["max_episode_steps"])  # CartPole-v1's cut, 500 frames
     n = len(res.seeds)
     return {
         "first_reaching_bar": first,
@@ -428,7 +429,7 @@ def run_stats(res: CartPoleResult, bar: int) -> dict[str, Any]:
         "keeping_bar_from_median": solve_quantile(keep, 0.5),
         "n_keeping_bar": sum(k is not None for k in keep),
         "seeds_meeting_bar": int((mins >= bar).sum()),
-        "seeds_all_500": int((mins >= 500).sum()),
+        "seeds_all_500": int((mins >= full).sum()),
         "every_seed_meets_bar": bool((mins >= bar).all()),
         "failing_seeds": [int(s.seed) for s, m in zip(res.seeds, mins, strict=True) if m < bar],
         "eval_min": int(ev.min()),

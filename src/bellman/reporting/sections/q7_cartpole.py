@@ -120,15 +120,16 @@ def _hyper_table(columns: list[tuple[str, dict[str, Any]]]) -> str:
     )
 
 
-_HEADER = [
-    "seeds ${\\ge}$bar in every eval.",
-    "all $500$",
-    "eval.\\ min",
-    "first ${\\ge}$bar (median)",
-    "solved",
-    "episodes to solve (median)",
-    "env.\\ steps to solve (median)",
-]
+def _header(max_frames: int) -> list[str]:
+    return [
+        "seeds ${\\ge}$bar in every eval.",
+        f"all ${fmt_int(max_frames)}$",
+        "eval.\\ min",
+        "first ${\\ge}$bar (median)",
+        "solved",
+        "episodes to solve (median)",
+        "env.\\ steps to solve (median)",
+    ]
 
 
 def _cells(run: dict[str, Any]) -> list[str]:
@@ -152,7 +153,8 @@ def _path_table(path: dict[str, Any]) -> str:
     for k, row in enumerate(path["rows"]):
         label = escape(row["what"]) if k == 0 else f"+ {escape(row['what'])}"
         rows.append([f"{k}", label] + _cells(row))
-    return tabular(["", "setup"] + _HEADER, rows, align="rp{0.26\\linewidth}ccrrrrr")
+    frames = path["rows"][0]["hyperparameters"]["max_episode_steps"]
+    return tabular(["", "setup"] + _header(frames), rows, align="rp{0.26\\linewidth}ccrrrrr")
 
 
 def _compare_table(cp: dict[str, Any]) -> str:
@@ -165,7 +167,8 @@ def _compare_table(cp: dict[str, Any]) -> str:
     for key in cp["public_order"]:
         src = cp["public"][key]["source"]
         rows.append([f"{escape(src['author'])} (re-implemented)"] + _cells(cp["public"][key]))
-    return tabular(["setup"] + _HEADER, rows, align="p{0.22\\linewidth}ccrrrrr")
+    frames = cp["hyperparameters"]["max_episode_steps"]
+    return tabular(["setup"] + _header(frames), rows, align="p{0.22\\linewidth}ccrrrrr")
 
 
 def _path_macros(c: Claims, path: dict[str, Any]) -> list[str]:
