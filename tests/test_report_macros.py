@@ -24,7 +24,7 @@ REPORT = paths.ROOT / "report"
 PREFIXES = ("QThree", "QSix", "QSeven", "EC", "Scale", "Prov", "Glance", "Conv")
 #: Dead Q7 macros found on main, owned by branch q7study (Q7's renderer and text); listed here
 #: so the check holds everywhere else. Each entry must still be dead: delete it once fixed.
-KNOWN_Q7_DEAD = {"QSevenSensRows", "QSevenSensCols", "QSevenAbl[A-Za-z]*Budget"}
+KNOWN_Q7_DEAD: set[str] = set()
 _USED = re.compile(r"\\(" + "|".join(PREFIXES) + r")([A-Za-z]*)")
 _DEFINED = re.compile(r"""(?:macro|word)\(\s*(f?)(["'])([A-Za-z{}_\[\]"'.\s]+?)\2""")
 

@@ -37,24 +37,36 @@ def _run_macros(prefix: str, run: dict[str, Any], fields: tuple[str, ...]) -> li
     budget = hp["n_episodes"]
     steps_budget = budget * int(hp["max_episode_steps"])
     values = {
-        "Seeds": lambda: fmt_int(st["n_seeds"]),
-        "Episodes": lambda: fmt_int(budget),
-        "MeetBar": lambda: fmt_int(st["seeds_meeting_bar"]),
-        "AllFiveHundred": lambda: fmt_int(st["seeds_all_500"]),
-        "EvalMin": lambda: fmt_int(st["eval_min"]),
-        "EvalMean": lambda: fmt(st["eval_mean"], 1),
-        "Solved": lambda: fmt_int(sm["n_solved"]),
-        "SolveMedian": lambda: solve_stat(sm["episodes_median"], budget),
-        "SolveWorst": lambda: solve_stat(sm["episodes_worst"], budget, 0),
-        "SolveQOne": lambda: solve_stat(sm["episodes_q1"], budget),
-        "SolveQThree": lambda: solve_stat(sm["episodes_q3"], budget),
-        "StepsMedian": lambda: solve_stat(sm["steps_median"], steps_budget, 0),
-        "FirstMedian": lambda: _opt_int(st["first_reaching_bar_median"], budget),
-        "FirstWorst": lambda: _opt_int(st["first_reaching_bar_worst"], budget),
-        "KeepMedian": lambda: _opt_int(st["keeping_bar_from_median"], budget),
-        "Keep": lambda: fmt_int(st["n_keeping_bar"]),
+        "Seeds": lambda: macro(f"{prefix}Seeds", fmt_int(st["n_seeds"])),
+        "Episodes": lambda: macro(f"{prefix}Episodes", fmt_int(budget)),
+        "MeetBar": lambda: macro(f"{prefix}MeetBar", fmt_int(st["seeds_meeting_bar"])),
+        "AllFiveHundred": lambda: macro(f"{prefix}AllFiveHundred", fmt_int(st["seeds_all_500"])),
+        "EvalMin": lambda: macro(f"{prefix}EvalMin", fmt_int(st["eval_min"])),
+        "EvalMean": lambda: macro(f"{prefix}EvalMean", fmt(st["eval_mean"], 1)),
+        "Solved": lambda: macro(f"{prefix}Solved", fmt_int(sm["n_solved"])),
+        "SolveMedian": lambda: macro(
+            f"{prefix}SolveMedian", solve_stat(sm["episodes_median"], budget)
+        ),
+        "SolveWorst": lambda: macro(
+            f"{prefix}SolveWorst", solve_stat(sm["episodes_worst"], budget, 0)
+        ),
+        "SolveQOne": lambda: macro(f"{prefix}SolveQOne", solve_stat(sm["episodes_q1"], budget)),
+        "SolveQThree": lambda: macro(f"{prefix}SolveQThree", solve_stat(sm["episodes_q3"], budget)),
+        "StepsMedian": lambda: macro(
+            f"{prefix}StepsMedian", solve_stat(sm["steps_median"], steps_budget, 0)
+        ),
+        "FirstMedian": lambda: macro(
+            f"{prefix}FirstMedian", _opt_int(st["first_reaching_bar_median"], budget)
+        ),
+        "FirstWorst": lambda: macro(
+            f"{prefix}FirstWorst", _opt_int(st["first_reaching_bar_worst"], budget)
+        ),
+        "KeepMedian": lambda: macro(
+            f"{prefix}KeepMedian", _opt_int(st["keeping_bar_from_median"], budget)
+        ),
+        "Keep": lambda: macro(f"{prefix}Keep", fmt_int(st["n_keeping_bar"])),
     }
-    return [macro(f"{prefix}{f}", values[f]()) for f in fields]
+    return [values[f]() for f in fields]
 
 
 #: Which statistics the report quotes of each run (the rest are in the tables).
@@ -205,8 +217,10 @@ def _path_macros(c: Claims, path: dict[str, Any]) -> list[str]:
                 "stays the same",
                 delta=delta,
             )
-            tag = "MeetBarChange" if what == "seeds_meeting_bar" else "AllFiveHundredChange"
-            m.append(macro(f"{prefix}{tag}", word))
+            if what == "seeds_meeting_bar":
+                m.append(macro(f"{prefix}MeetBarChange", word))
+            else:
+                m.append(macro(f"{prefix}AllFiveHundredChange", word))
     return m
 
 
