@@ -173,9 +173,9 @@ ASSIGNMENT_EPSILON = LinearDecay(start=1.0, end=0.01, steps=ASSIGNMENT_DECAY_EPI
 class CartPoleStudy:
     """The Q7(ii) study: seeds, budgets, evaluation and the bar (recorded in results.json)."""
 
-    seeds: tuple[int, ...] = tuple(range(100))
+    seeds: tuple[int, ...] = tuple(range(20))
     """Training seeds of every batched run (one agent each)."""
-    scalar_seeds: tuple[int, ...] = tuple(range(5))
+    scalar_seeds: tuple[int, ...] = tuple(range(2))
     """Seeds also trained one at a time by the single-environment driver (our setup)."""
     eval_episodes: int = 100
     """Greedy evaluation episodes per trained agent."""
@@ -188,21 +188,17 @@ class CartPoleStudy:
     each seed trains until it meets CartPole-v1's solved bar or for this many episodes."""
     ours_episodes: int = 200
     """Training episodes per seed of our setup's headline run and its no-mirror twin (no stop)."""
-    public_budget: int = 500
+    public_budget: int = 300
     """Most training episodes of a public setup (each seed stops when solved)."""
-    sensitivity_bins: tuple[tuple[int, int, int, int], ...] = (
-        (1, 1, 4, 4),
-        (1, 3, 4, 4),
-        (1, 3, 6, 6),
-    )
+    sensitivity_bins: tuple[tuple[int, int, int, int], ...] = ((1, 1, 4, 4), (1, 3, 4, 4))
     """Rows of the sensitivity grid (bins of x, x_dot, theta, theta_dot), our setup otherwise."""
     sensitivity_alpha: tuple[Schedule, ...] = field(
-        default_factory=lambda: (Constant(0.2), Constant(0.5), Constant(0.8))
+        default_factory=lambda: (Constant(0.2), Constant(0.5))
     )
     """Columns of the sensitivity grid (step-size schedules)."""
-    sensitivity_seeds: tuple[int, ...] = tuple(range(10))
+    sensitivity_seeds: tuple[int, ...] = tuple(range(5))
     """Seeds per cell of the sensitivity grid."""
-    sensitivity_budget: int = 300
+    sensitivity_budget: int = 150
     """Most training episodes per seed in a sensitivity cell (each stops when solved)."""
     tuning_seeds: tuple[int, ...] = tuple(range(1000, 1020))
     """Training seeds :func:`search_assignment` chose the assignment's setup on."""
