@@ -129,7 +129,7 @@ def test_path_changes_by_hand(rendered):
     assert m["QSevenPathNoEpsilonMeetBarChange"] == "falls by $1$"  # 1 -> 0
     assert m["QSevenPathOptimisticMeetBarChange"] == "rises by $2$"  # 0 -> 2
     assert m["QSevenPathConstantAlphaSolveMedian"] == "107.5"  # median of 100 and 115
-    assert m["QSevenPathConstantAlphaSolveChange"] == "changes by an amount beyond the budget"
+    assert m["QSevenPathConstantAlphaSolveChange"] == "comes down from beyond the budget"
     assert m["QSevenPathNoPositionBinsSolveChange"] == "falls 1.1-fold"  # 107.5 / 100
     assert m["QSevenPathNoPositionBinsAllFiveHundredChange"] == "rises by $1$"  # 1 -> 2
     assert m["QSevenPathMirrorSolveChange"] == "stays the same"

@@ -185,8 +185,10 @@ def _compare_table(cp: dict[str, Any]) -> str:
 
 def _path_macros(c: Claims, path: dict[str, Any]) -> list[str]:
     m: list[str] = []
+    prev_median = None
     for row in path["rows"]:
         name = PATH_NAMES[row["key"]]
+        before, prev_median = prev_median, row["summary"]["episodes_median"]
         prefix = f"QSevenPath{name}"
         ch = row.get("change")
         if ch is None:  # row 0, the assignment's setup, is quoted as \\QSevenAsg...
@@ -194,7 +196,18 @@ def _path_macros(c: Claims, path: dict[str, Any]) -> list[str]:
         m += _run_macros(prefix, row, PATH_FIELDS)
         ratio = ch["solve_median_ratio"]
         if ratio is None:
-            m.append(macro(f"{prefix}SolveChange", "changes by an amount beyond the budget"))
+            after = row["summary"]["episodes_median"]
+            words = c.choose(
+                f"{prefix}SolveBeyond",
+                before is None and after is not None,
+                "comes down from beyond the budget",
+                "goes beyond the budget"
+                if after is None and before is not None
+                else "stays beyond the budget",
+                before=before,
+                after=after,
+            )
+            m.append(macro(f"{prefix}SolveChange", words))
         else:
             moved = c.choose(
                 f"{prefix}SolveMoves", ratio != 1.0, "moves", "stays the same", ratio=ratio
@@ -330,6 +343,8 @@ def render(results: dict[str, Any]) -> dict[str, str]:
         )
     )
     failing = ast["failing_seeds"]
+    solved_of = dict(zip(a["seeds"], a["episodes_to_solve"], strict=True))
+    unsolved_failing = [s for s in failing if solved_of[s] is None]
     m.append(
         macro(
             "QSevenAsgFailing",
@@ -339,7 +354,19 @@ def render(results: dict[str, Any]) -> dict[str, str]:
                 "",
                 "The seeds that fail it ("
                 + ", ".join(f"${s}$" for s in failing)
-                + ") are kept in every statistic.",
+                + ") are kept in every statistic; "
+                + c.choose(
+                    "QSevenAsgFailingUnsolved",
+                    len(unsolved_failing) == len(failing),
+                    "none of them met CartPole-v1's solved bar within the budget, so each was "
+                    f"evaluated after all ${fmt_int(ahp['n_episodes'])}$ of its training "
+                    "episodes: its greedy policy had not settled",
+                    f"${len(failing) - len(unsolved_failing)}$ of them met the solved bar in "
+                    "training, yet their greedy policies fail some evaluation starts",
+                    failing=failing,
+                    unsolved_failing=unsolved_failing,
+                )
+                + ".",
                 failing=failing,
             ),
         )
