@@ -25,7 +25,16 @@ def results() -> dict:
             "q_learned": [[1.0, 9.0], [8.1, 10.0 - 3e-8], [0.0, 0.0]],
             "q_error_per_episode": [5.0, 0.5, 3e-8],
         },
-        "cartpole": {"seeds": [1, 2], "greedy_eval_frames": [[500, 480, 200], [500, 500, 500]]},
+        "cartpole": {
+            "seeds": [1, 2],
+            "greedy_eval_frames": [[500, 480, 200], [500, 500, 500]],
+            "study": {"bar_frames": 200},
+            # Seed 7's shortest episode is 199 < 200: one of the three seeds misses the bar.
+            "assignment_setup": {
+                "seeds": [5, 6, 7],
+                "greedy_eval_frames": [[300, 250], [200, 480], [500, 199]],
+            },
+        },
         "random_walk": {"config": {"n_states": 3}, "true_values": [-0.5, 0.0, 0.5]},
     }
 
@@ -59,6 +68,18 @@ def test_glance_render_words_follow_the_data(results):
     r["cartpole"]["greedy_eval_frames"] = [[500, 500], [500, 500]]
     m = parse_macros(glance.render(r)["glance_macros.tex"])
     assert m["GlanceCartEvalRange"] == "for $500$ frames in every episode"
+    r["cartpole"]["assignment_setup"]["greedy_eval_frames"][2][1] = 200
+    m = parse_macros(glance.render(r)["glance_macros.tex"])
+    assert m["GlanceAssignMeeting"] == "every seed"
+    assert m["GlanceAssignShortest"] == "200"
+
+
+def test_glance_render_assignment_setup_from_its_shortest_episodes(results):
+    m = parse_macros(glance.render(results)["glance_macros.tex"])
+    assert m["GlanceAssignSeeds"] == "3"
+    assert m["GlanceAssignBar"] == "200"
+    assert m["GlanceAssignShortest"] == "199"
+    assert m["GlanceAssignMeeting"] == "$2$ of the $3$ seeds"
 
 
 FLIPS = [
@@ -68,6 +89,10 @@ FLIPS = [
         lambda r: [r["chain"][k][1].reverse() for k in ("q_star", "q_learned")],
     ),
     ("cartpole_eval_per_seed", lambda r: r["cartpole"]["seeds"].append(3)),
+    (
+        "assignment_eval_per_seed",
+        lambda r: r["cartpole"]["assignment_setup"]["seeds"].append(8),
+    ),
 ]
 
 
@@ -86,4 +111,4 @@ def test_glance_every_claim_has_a_flip_test(results):
     required = sorted(d["name"] for d in record["claims"] if d["kind"] == "require")
     worded = sorted(d["name"] for d in record["claims"] if d["kind"] == "choose")
     assert required == sorted(name for name, _ in FLIPS)
-    assert worded == ["GlanceCartEvalRange", "GlanceChainVerdict"]
+    assert worded == ["GlanceAssignMeeting", "GlanceCartEvalRange", "GlanceChainVerdict"]

@@ -6,7 +6,8 @@ conventions: the gridworld's layout, the chain of part 7, the random walks), all
 results.json or from the environment classes whose defaults every study uses. The sentences of
 the page that state a property of numbers are decided in ``claims_glance.json``.
 
-Q7 uses only the answer-key entries ``cartpole.seeds``, ``cartpole.greedy_eval_frames`` and
+Q7 uses only the answer-key entries ``cartpole.seeds``, ``cartpole.greedy_eval_frames``,
+``cartpole.assignment_setup`` (seeds and greedy evaluation), ``cartpole.study.bar_frames`` and
 ``chain.*``.
 """
 
@@ -137,6 +138,33 @@ def _glance(results: dict[str, Any], c: Claims) -> list[str]:
     m += [
         macro("GlanceCartSeeds", fmt_int(len(cp["seeds"]))),
         macro("GlanceCartEvalEpisodes", fmt_int(int(flat.size // max(len(frames), 1)))),
+    ]
+    # Q7(ii): the assignment's own setup, judged by the assignment's bar on every seed.
+    a = cp["assignment_setup"]
+    bar = int(cp["study"]["bar_frames"])
+    shortest = [int(np.min(f)) for f in a["greedy_eval_frames"]]
+    meeting = sum(x >= bar for x in shortest)
+    n = len(a["seeds"])
+    c.require(
+        "assignment_eval_per_seed",
+        "the assignment's setup has one greedy evaluation per seed",
+        len(shortest) == n and n > 0,
+        seeds=n,
+        evaluations=len(shortest),
+    )
+    m += [
+        macro("GlanceAssignSeeds", fmt_int(n)),
+        macro("GlanceAssignBar", fmt_int(bar)),
+        macro("GlanceAssignShortest", fmt_int(min(shortest))),
+        c.word(
+            "GlanceAssignMeeting",
+            meeting == n,
+            "every seed",
+            f"${fmt_int(meeting)}$ of the ${fmt_int(n)}$ seeds",
+            meeting=meeting,
+            seeds=n,
+            shortest_per_seed=shortest,
+        ),
     ]
     return m
 
