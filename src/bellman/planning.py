@@ -25,7 +25,17 @@ import scipy.linalg
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from bellman.mdp import FiniteMDP, P_pi, check_gamma, check_policy, r_pi
+from bellman.mdp import (
+    FiniteMDP,
+    P_pi,
+    check_gamma,
+    check_policy,
+    expected_steps,
+    max_expected_steps,
+    r_pi,
+    require_termination,
+)
+from bellman.validation import as_array, as_bool, as_choice, as_float, as_int, fail
 
 #: Relative/absolute tolerance within which two action values count as tied.
 TIE_ATOL = 1e-9
@@ -75,8 +85,14 @@ class PlanningResult:
     history: np.ndarray | None = field(default=None, repr=False)
 
 
+def _check_mdp(mdp: Any) -> FiniteMDP:
+    if not isinstance(mdp, FiniteMDP):
+        raise fail("mdp", "a FiniteMDP", mdp)
+    return mdp
+
+
 def _check_values(mdp: FiniteMDP, v: Any, name: str = "v") -> np.ndarray:
-    v = np.asarray(v, dtype=float)
+    v = as_array(v, name, finite=False)
     if v.shape != (mdp.n_states,):
         raise ValueError(f"{name} must have shape (S,) = ({mdp.n_states},), got {v.shape}")
     if not np.all(np.isfinite(v)):
@@ -86,14 +102,14 @@ def _check_values(mdp: FiniteMDP, v: Any, name: str = "v") -> np.ndarray:
 
 def _check_tolerance(tol: Any, max_iter: Any) -> tuple[float, int]:
     try:
-        tol_f = float(tol)
-    except (TypeError, ValueError):
-        raise ValueError(f"tol must be a positive number, got {tol!r}") from None
-    if not (np.isfinite(tol_f) and tol_f > 0):
-        raise ValueError(f"tol must be a positive number, got {tol!r}")
-    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
-        raise ValueError(f"max_iter must be a positive integer, got {max_iter!r}")
-    return tol_f, int(max_iter)
+        tol = as_float(tol, "tol", low=0.0, low_open=True)
+    except ValueError:
+        raise fail("tol", "a positive number", tol) from None
+    try:
+        max_iter = as_int(max_iter, "max_iter", minimum=1)
+    except ValueError:
+        raise fail("max_iter", "a positive integer", max_iter) from None
+    return tol, max_iter
 
 
 def q_from_v(mdp: FiniteMDP, v: Any) -> np.ndarray:
@@ -101,7 +117,11 @@ def q_from_v(mdp: FiniteMDP, v: Any) -> np.ndarray:
 
     Sutton & Barto (2018), eq. 4.6. Returns ``(S, A)``; rows of terminal states are 0.
     """
-    v = _check_values(mdp, v)
+    return _q(_check_mdp(mdp), _check_values(mdp, v))
+
+
+def _q(mdp: FiniteMDP, v: np.ndarray) -> np.ndarray:
+    """:func:`q_from_v` without the argument checks (for the planners' inner loops)."""
     n_s, n_a = mdp.n_states, mdp.n_actions
     if mdp.is_sparse:
         future = (mdp.P @ v).reshape(n_s, n_a)
@@ -180,16 +200,19 @@ def policy_evaluation(mdp: FiniteMDP, pi: Any, method: str = "auto") -> np.ndarr
     Raises
     ------
     ValueError
-        If the system is singular: ``gamma = 1`` on a continuing problem, or a policy that does
-        not reach a terminal state with probability 1.
+        For bad arguments, and for ``gamma = 1`` unless ``pi`` reaches a terminal state with
+        probability 1 from every state (decided on the model's graph by
+        :func:`bellman.mdp.improper_states` before solving; otherwise ``I - P_pi`` is
+        singular).
     """
-    if method not in ("auto", "dense", "sparse"):
-        raise ValueError(f"method must be 'auto', 'dense' or 'sparse', got {method!r}")
+    method = as_choice(method, "method", ("auto", "dense", "sparse"))
+    _check_mdp(mdp)
     if mdp.gamma == 1.0 and mdp.terminal is None:
         raise ValueError(
             "gamma = 1 makes I - gamma P_pi singular (P_pi has eigenvalue 1): use gamma < 1, "
             "or mark absorbing terminal states"
         )
+    require_termination(mdp, check_policy(mdp, pi), caller="policy_evaluation")
     A, b = linear_system(mdp, pi)
     use_sparse = method == "sparse" or (method == "auto" and (mdp.is_sparse or mdp.n_states > 2000))
     singular = ValueError(
@@ -221,7 +244,8 @@ def _stopping_threshold(gamma: float, tol: float) -> float:
 
     ``||V_t - V*||_inf <= gamma / (1 - gamma) ||V_t - V_{t-1}||_inf``, so stopping once the
     residual is at most ``tol (1 - gamma) / gamma`` meets ``tol``. For ``gamma = 0`` one sweep
-    is exact; for ``gamma = 1`` there is no such bound and the residual itself is used.
+    is exact. ``gamma = 1`` has no such sup-norm bound: the residual itself is returned, and the
+    planners do not use it there (they stop by the episodic bounds documented with them).
     """
     if gamma == 0.0:
         return np.inf
@@ -239,21 +263,43 @@ def iterative_policy_evaluation(
 ) -> PlanningResult:
     """Iterative policy evaluation: ``V_{t+1} = T^pi V_t`` until ``||V_t - v_pi|| <= tol``.
 
-    Sutton & Barto (2018), §4.1 (synchronous sweeps). ``T^pi`` is a gamma-contraction, so the
-    a-posteriori bound of the report's Q5 applies and gives the stopping rule.
+    Sutton & Barto (2018), §4.1 (synchronous sweeps). For ``gamma < 1``, ``T^pi`` is a
+    gamma-contraction, so the a-posteriori bound of the report's Q5 applies and gives the
+    stopping rule ``gamma / (1 - gamma) ||V_t - V_{t-1}||_inf <= tol``.
+
+    ``gamma = 1`` is accepted only when ``pi`` reaches a terminal state with probability 1 from
+    every state (checked on the model; otherwise ``ValueError``). ``T^pi`` is then no
+    sup-norm contraction, and the stopping rule uses the bound that holds for an absorbing
+    chain: with ``Q`` the chain restricted to the non-terminal states, ``v_pi - V_t =
+    (N - I)(V_t - V_{t-1})`` for the fundamental matrix ``N = (I - Q)^{-1}``, so
+    ``||V_t - v_pi||_inf <= (m - 1) ||V_t - V_{t-1}||_inf`` with ``m`` the largest expected
+    number of steps to termination (:func:`bellman.mdp.expected_steps`, the row sums of
+    ``N``). Either way a converged result is within ``tol`` of ``v_pi`` in the sup norm.
 
     Raises
     ------
+    ValueError
+        Bad arguments, or ``gamma = 1`` with a policy that may never terminate.
     ConvergenceError
         If the tolerance is not met within ``max_iter`` sweeps.
     """
-    pi = check_policy(mdp, pi)
+    pi = check_policy(_check_mdp(mdp), pi)
     tol, max_iter = _check_tolerance(tol, max_iter)
     v = np.zeros(mdp.n_states) if v0 is None else _check_values(mdp, v0, "v0").copy()
-    threshold = _stopping_threshold(mdp.gamma, tol)
+    if mdp.gamma >= 1.0:
+        if mdp.terminal is None:
+            raise ValueError(
+                "iterative_policy_evaluation: gamma = 1 needs terminal states that the policy "
+                "reaches with probability 1; this MDP has none: use gamma < 1"
+            )
+        require_termination(mdp, pi, caller="iterative_policy_evaluation")
+        m = float(expected_steps(mdp, pi).max())
+        threshold = np.inf if m <= 1.0 else tol / (m - 1.0)
+    else:
+        threshold = _stopping_threshold(mdp.gamma, tol)
     residuals = []
     for _ in range(max_iter):
-        v_new = bellman_expectation(mdp, pi, v)
+        v_new = np.einsum("sa,sa->s", pi, _q(mdp, v))
         residuals.append(float(np.max(np.abs(v_new - v))))
         v = v_new
         if residuals[-1] <= threshold:
@@ -271,7 +317,7 @@ def greedy_policy(mdp: FiniteMDP, v: Any, atol: float = TIE_ATOL) -> np.ndarray:
     maximizing when it is within ``tie = atol * max(1, |max_a q_v(s, a)|)`` of the best.
     Returns an ``(S, A)`` boolean mask with at least one ``True`` per row.
     """
-    return greedy_mask(q_from_v(mdp, v), atol)
+    return greedy_mask(q_from_v(mdp, v), as_float(atol, "atol", low=0.0))
 
 
 def greedy_mask(q: Any, atol: float = TIE_ATOL, slack: float = 0.0) -> np.ndarray:
@@ -281,9 +327,25 @@ def greedy_mask(q: Any, atol: float = TIE_ATOL, slack: float = 0.0) -> np.ndarra
     relative floating-point tie tolerance, ``slack`` an absolute one for values that are only
     known to within an error (value iteration passes ``2 gamma tol``).
     """
-    q = np.asarray(q, dtype=float)
+    q = as_array(q, "q")
+    if q.ndim == 0 or q.shape[-1] == 0:
+        raise ValueError(f"q must have an action axis of length >= 1, got shape {q.shape}")
+    atol = as_float(atol, "atol", low=0.0)
+    slack = as_float(slack, "slack", low=0.0)
     best = q.max(axis=-1, keepdims=True)
     return q >= best - np.maximum(atol * np.maximum(1.0, np.abs(best)), slack)
+
+
+def _check_mask(mask: Any) -> np.ndarray:
+    """An ``(S, A)`` boolean mask with a ``True`` in every row (never strings or numbers)."""
+    if isinstance(mask, str | bytes) or mask is None:
+        raise fail("mask", "an (S, A) boolean array with at least one True per row", mask)
+    arr = np.asarray(mask)
+    if arr.dtype != bool:
+        raise ValueError(f"mask must be an (S, A) boolean array, got dtype {arr.dtype}")
+    if arr.ndim != 2 or not np.all(arr.any(axis=1)):
+        raise ValueError("mask must be (S, A) with at least one True per row")
+    return arr
 
 
 def greedy_action(mask: Any) -> np.ndarray:
@@ -292,17 +354,13 @@ def greedy_action(mask: Any) -> np.ndarray:
     The deterministic tie-break used wherever a single action is needed: with the gridworld's
     order (north, south, east, west), north wins ties, then south, then east.
     """
-    mask = np.asarray(mask, dtype=bool)
-    if mask.ndim != 2 or not np.all(mask.any(axis=1)):
-        raise ValueError("mask must be (S, A) with at least one True per row")
+    mask = _check_mask(mask)
     return np.argmax(mask, axis=1)
 
 
 def policy_from_mask(mask: Any) -> np.ndarray:
     """The stochastic policy that spreads probability uniformly over the ``True`` actions."""
-    mask = np.asarray(mask, dtype=bool)
-    if mask.ndim != 2 or not np.all(mask.any(axis=1)):
-        raise ValueError("mask must be (S, A) with at least one True per row")
+    mask = _check_mask(mask)
     return mask / mask.sum(axis=1, keepdims=True)
 
 
@@ -320,10 +378,21 @@ def value_iteration(
     ``gamma / (1 - gamma) * ||V_t - V_{t-1}||_inf <= tol`` the result satisfies
     ``||V_t - V*||_inf <= tol``.
 
+    At ``gamma = 1`` (episodic tasks) the MDP must have terminal states that *every* policy
+    reaches with probability 1 (checked on the model by
+    :func:`bellman.mdp.improper_states`; otherwise ``ValueError``). ``T*`` is then a
+    contraction in the weighted norm ``||x||_xi = max_s |x(s)| / xi(s)``, where ``xi(s)`` is
+    the largest expected number of steps to termination over all policies
+    (:func:`bellman.mdp.max_expected_steps`): ``sum_s' P[s,a,s'] xi(s') <= xi(s) - 1``, so the
+    modulus is ``beta = max_s (xi(s) - 1) / xi(s) < 1`` (Bertsekas & Tsitsiklis 1996,
+    Prop. 2.2). The stopping rule is the same a-posteriori bound in that norm, converted to
+    the sup norm: ``max(xi) * beta / (1 - beta) * ||V_t - V_{t-1}||_xi <= tol``. Either way
+    a converged result is within ``tol`` of ``v*`` in the sup norm.
+
     Parameters
     ----------
     mdp
-        The model; ``gamma < 1`` for the guarantee (``gamma = 1``: stop at ``residual <= tol``).
+        The model; ``gamma = 1`` only when every policy terminates surely (see above).
     tol
         Sup-norm accuracy promised for the returned values.
     max_iter
@@ -345,29 +414,49 @@ def value_iteration(
     ------
     ValueError
         If ``tol`` or ``max_iter`` is not positive, or ``gamma = 1`` on a continuing MDP (no
-        terminal states), where ``v*`` need not exist and no stopping rule can be derived.
+        terminal states) or on one where some policy may never terminate, where ``v*`` need
+        not exist and no stopping rule can be derived.
     ConvergenceError
         If the stopping rule is not met within ``max_iter`` sweeps (with the count and residual).
     """
+    _check_mdp(mdp)
     tol, max_iter = _check_tolerance(tol, max_iter)
+    record_history = as_bool(record_history, "record_history")
     if mdp.gamma >= 1.0 and mdp.terminal is None:
         raise ValueError(
             "value_iteration needs gamma < 1 on a continuing MDP (the Q5 bound and the stopping "
             f"rule need a contraction), got gamma = {mdp.gamma}; mark terminal states for "
             "an episodic task"
         )
+    require_termination(mdp, None, caller="value_iteration")
     v = np.zeros(mdp.n_states) if v0 is None else _check_values(mdp, v0, "v0").copy()
-    threshold = _stopping_threshold(mdp.gamma, tol)
+    if mdp.gamma >= 1.0:
+        xi = max_expected_steps(mdp)
+        keep = mdp.nonterminal
+        xi_max = float(xi.max())
+        weight = np.where(keep, 1.0 / np.where(keep, xi, 1.0), 0.0)
+        factor = xi_max * (xi_max - 1.0)  # max(xi) * beta / (1 - beta) with beta = 1 - 1/max xi
+
+        def done(diff: np.ndarray) -> bool:
+            return factor * float(np.max(np.abs(diff) * weight)) <= tol
+
+    else:
+        threshold = _stopping_threshold(mdp.gamma, tol)
+
+        def done(diff: np.ndarray) -> bool:
+            return float(np.max(np.abs(diff))) <= threshold
+
     history = [v] if record_history else None
     residuals = []
     for _ in range(max_iter):
-        q = q_from_v(mdp, v)
+        q = _q(mdp, v)
         v_new = q.max(axis=1)
-        residuals.append(float(np.max(np.abs(v_new - v))))
+        diff = v_new - v
+        residuals.append(float(np.max(np.abs(diff))))
         v = v_new
         if history is not None:
             history.append(v)
-        if residuals[-1] <= threshold:
+        if done(diff):
             q = q_from_v(mdp, v)
             return PlanningResult(
                 v,
@@ -395,9 +484,10 @@ def policy_iteration(mdp: FiniteMDP, max_iter: int = 1000, method: str = "auto")
         ``values`` = v of the final policy; ``residuals[k]`` = sup-norm change of the value
         at improvement step ``k``; ``iterations`` = number of evaluations.
     """
-    check_gamma(mdp.gamma)
-    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
-        raise ValueError(f"max_iter must be a positive integer, got {max_iter!r}")
+    check_gamma(_check_mdp(mdp).gamma)
+    _, max_iter = _check_tolerance(1.0, max_iter)
+    method = as_choice(method, "method", ("auto", "dense", "sparse"))
+    require_termination(mdp, None, caller="policy_iteration")
     n_s = mdp.n_states
     actions = np.zeros(n_s, dtype=int)
     v_old = None

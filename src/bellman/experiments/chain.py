@@ -19,6 +19,7 @@ from bellman.envs.chain import ACTION_NAMES, ChainEnv, chain_mdp, state_names
 from bellman.learning.q_learning import epsilon_greedy, q_learning_update
 from bellman.learning.schedules import Constant, InverseTimeDecay, Schedule
 from bellman.planning import value_iteration
+from bellman.validation import as_array, as_bool, as_float, as_int, fail
 
 #: Second word of the agent's seed, so the agent's and the environment's streams differ.
 AGENT_STREAM = 7_4771
@@ -50,12 +51,21 @@ class ChainConfig:
     """Seeds the environment (``reset(seed=...)``) and the agent's generator."""
 
     def __post_init__(self) -> None:
-        for what in ("n_episodes", "max_steps"):
-            v = getattr(self, what)
-            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-                raise ValueError(f"{what} must be a positive integer, got {v!r}")
-        if not 0.0 <= float(self.gamma) < 1.0:
-            raise ValueError(f"gamma must lie in [0, 1), got {self.gamma}")
+        # Checked, then stored in canonical types (numpy numbers become int/float).
+        checked = {
+            "n_states": as_int(self.n_states, "n_states", minimum=1, maximum=26),
+            "left_reward": as_float(self.left_reward, "left_reward"),
+            "right_reward": as_float(self.right_reward, "right_reward"),
+            "gamma": as_float(self.gamma, "gamma", low=0.0, high=1.0, high_open=True),
+            "n_episodes": as_int(self.n_episodes, "n_episodes", minimum=1),
+            "max_steps": as_int(self.max_steps, "max_steps", minimum=1),
+            "seed": as_int(self.seed, "seed", minimum=0),
+        }
+        for name in ("alpha", "epsilon"):
+            if not isinstance(getattr(self, name), Schedule):
+                raise fail(name, "a Schedule (bellman.learning.schedules)", getattr(self, name))
+        for name, value in checked.items():
+            object.__setattr__(self, name, value)
 
     def to_dict(self) -> dict[str, Any]:
         """The configuration as plain data."""
@@ -123,6 +133,11 @@ class ChainResult:
 
 def train(config: ChainConfig, q_star: np.ndarray, epsilon: Schedule) -> ChainRun:
     """Q-learning on the chain from Q = 0, recording ``||Q - q*||_inf`` after every episode."""
+    if not isinstance(config, ChainConfig):
+        raise fail("config", "a ChainConfig", config)
+    if not isinstance(epsilon, Schedule):
+        raise fail("epsilon", "a Schedule", epsilon)
+    q_star = as_array(q_star, "q_star", shape=(config.n_states, 2))
     n = config.n_states
     env = ChainEnv(n, config.left_reward, config.right_reward, max_steps=config.max_steps)
     rng = np.random.default_rng([config.seed, AGENT_STREAM])
@@ -158,6 +173,9 @@ def train(config: ChainConfig, q_star: np.ndarray, epsilon: Schedule) -> ChainRu
 
 def run(config: ChainConfig, progress: bool = True) -> ChainResult:
     """q* by value iteration on the model, then Q-learning with and without exploration."""
+    if not isinstance(config, ChainConfig):
+        raise fail("config", "a ChainConfig", config)
+    progress = as_bool(progress, "progress")
     mdp = chain_mdp(config.n_states, config.left_reward, config.right_reward, config.gamma)
     vi = value_iteration(mdp, tol=1e-12)
     q_star = vi.q[: config.n_states]

@@ -16,6 +16,8 @@ from bellman.envs.gridworld import ACTIONS, Gridworld
 from bellman.mdp import (
     FiniteMDP,
     P_pi,
+    check_gamma,
+    check_policy,
     deterministic_policy,
     policy_from_probabilities,
     r_pi,
@@ -28,6 +30,7 @@ from bellman.planning import (
     policy_evaluation,
     policy_from_mask,
 )
+from bellman.validation import as_array, as_choice, as_float, as_float_sequence, fail
 
 
 @dataclass(frozen=True)
@@ -47,6 +50,31 @@ class PolicyEvaluationConfig:
     long_run_gammas: tuple[float, ...] = (0.9, 0.99, 0.999, 0.9999)
     """Discount factors at which the mean value is set against ``rho / (1 - gamma)``."""
 
+    def __post_init__(self) -> None:
+        # The gridworld never ends, so gamma = 1 is refused here (no value would exist).
+        gamma = check_gamma(self.gamma, allow_one=False)
+        probs = self.up_probabilities
+        if not isinstance(probs, dict):
+            raise fail("up_probabilities", "a dict from action name to probability", probs)
+        checked_probs = {}
+        for name, p in probs.items():
+            as_choice(name, "up_probabilities key", ACTIONS)
+            checked_probs[name] = as_float(p, f"up_probabilities[{name!r}]", low=0.0, high=1.0)
+        if abs(sum(checked_probs.values()) - 1.0) > 1e-9:
+            raise ValueError(f"up_probabilities must sum to 1, got {sum(checked_probs.values())!r}")
+        cell = Gridworld()._check_cell(Gridworld._as_cell(self.check_cell), "check_cell")
+        gammas = as_float_sequence(
+            self.gammas, "gammas", low=0.0, high=1.0, high_open=True, unique=True
+        )
+        object.__setattr__(self, "gamma", gamma)
+        object.__setattr__(self, "up_probabilities", checked_probs)
+        object.__setattr__(self, "check_cell", cell)
+        long_run = as_float_sequence(
+            self.long_run_gammas, "long_run_gammas", low=0.0, high=1.0, high_open=True, unique=True
+        )
+        object.__setattr__(self, "gammas", gammas)
+        object.__setattr__(self, "long_run_gammas", long_run)
+
 
 def toward_a_policy(world: Gridworld, mdp: FiniteMDP) -> np.ndarray:
     """A hand-designed deterministic policy: north to the top row, then along it toward A.
@@ -57,6 +85,8 @@ def toward_a_policy(world: Gridworld, mdp: FiniteMDP) -> np.ndarray:
     does), so those starts jump to B' and ride B's cycle B' -> north, north -> B forever.
     :func:`first_jump` reports which special cell each start reaches.
     """
+    if not isinstance(world, Gridworld):
+        raise fail("world", "a Gridworld", world)
     actions = np.empty(world.n_states, dtype=int)
     for s in range(world.n_states):
         r, c = world.cell(s)
@@ -136,6 +166,10 @@ def recursion_terms(
 
     With deterministic moves the inner sum has one term per action: ``s' = next(s, a)``.
     """
+    if not isinstance(world, Gridworld):
+        raise fail("world", "a Gridworld", world)
+    pi = check_policy(mdp, pi)
+    v = as_array(v, "v", shape=(world.n_states,))
     s = world.state(cell)
     terms = []
     for a, name in enumerate(ACTIONS):
@@ -163,6 +197,8 @@ def recursion_terms(
 
 def run(config: PolicyEvaluationConfig = PolicyEvaluationConfig()) -> dict[str, Any]:
     """Run the Q3 study; arrays are ``[row][col]`` grids."""
+    if not isinstance(config, PolicyEvaluationConfig):
+        raise fail("config", "a PolicyEvaluationConfig", config)
     world = Gridworld(interpretation="in")
     world_enter = Gridworld(interpretation="enter")
     mdp = world.to_mdp(config.gamma)

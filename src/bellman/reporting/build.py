@@ -12,7 +12,9 @@ from __future__ import annotations
 
 import argparse
 import datetime as dt
+import importlib
 import os
+import pkgutil
 import platform
 import re
 import shutil
@@ -25,10 +27,12 @@ from typing import Any
 
 from bellman import paths
 from bellman.reporting.claims import ClaimError
+from bellman.reporting.figures import figure_records
 from bellman.reporting.io import atomic_write_json, atomic_write_text, dumps_json
 from bellman.reporting.results import (
     MissingResultError,
     ResultsError,
+    fragment_token,
     load_json,
     merge_fragments,
     view,
@@ -57,10 +61,27 @@ def source_date_epoch() -> int:
     return int(value)
 
 
+def _applies(line: str) -> bool:
+    """Whether the environment marker of a line of the lock holds on this machine.
+
+    The lock is universal: ``appnope==1.0.0 ; sys_platform == 'darwin'`` is for macOS only.
+    """
+    marker = line.split(";", 1)[1].rstrip(" \\") if ";" in line else ""
+    if not marker.strip():
+        return True
+    from packaging.markers import Marker
+
+    return Marker(marker).evaluate()
+
+
 def locked_packages() -> dict[str, str]:
     """Installed versions of every package pinned in ``requirements.lock``."""
     lock = paths.ROOT / "requirements.lock"
-    names = [m.group(1) for m in map(_REQ.match, lock.read_text().splitlines()) if m]
+    names = [
+        m.group(1)
+        for line in lock.read_text().splitlines()
+        if (m := _REQ.match(line)) and _applies(line)
+    ]
     versions = {}
     for name in sorted(names, key=str.lower):
         try:
@@ -94,6 +115,7 @@ def provenance(merged_without_provenance: dict[str, Any]) -> dict[str, Any]:
         "seed": seeds,
         "built_at": dt.datetime.fromtimestamp(epoch, tz=dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
         "source_date_epoch": epoch,
+        "figures": figure_records(),
     }
 
 
@@ -104,12 +126,32 @@ def build_results(stems: list[str]) -> Path:
         f = paths.FRAGMENTS / f"{stem}.json"
         if not f.is_file():
             raise ResultsError(f"{f}: missing; notebook {stem}.ipynb has saved no fragment")
+        _check_run_token(stem, f)
         files.append(f)
     merged = merge_fragments(files, {})
     merged.pop("provenance")
     merged["provenance"] = provenance(merged)
     atomic_write_json(paths.RESULTS, merged)
     return paths.RESULTS
+
+
+def _check_run_token(stem: str, fragment: Path) -> None:
+    """Refuse a fragment that the last run of its notebook did not write.
+
+    The runner records each run's token in ``build/notebooks/<stem>.token``; a fragment with
+    another token (rewritten since, e.g. by running the notebook by hand) or none is stale.
+    The executed copy, make's witness, is then removed so that the next build re-runs it.
+    """
+    token_file = paths.BUILD / "notebooks" / f"{stem}.token"
+    expected = token_file.read_text(encoding="utf-8").strip() if token_file.is_file() else None
+    found = fragment_token(fragment)
+    if expected is None or found != expected:
+        (paths.BUILD / "notebooks" / f"{stem}.ipynb").unlink(missing_ok=True)
+        raise ResultsError(
+            f"{fragment}: key '_run_token' is {found!r}, but the last run of notebook "
+            f"{stem}.ipynb recorded {expected!r} in {token_file}: the fragment was not written "
+            "by that run (stale or rewritten by hand); run the build again to re-execute it"
+        )
 
 
 def _key_of(err: Exception, log: list[tuple[str, Any]]) -> str | None:
@@ -122,7 +164,25 @@ def _key_of(err: Exception, log: list[tuple[str, Any]]) -> str | None:
     return log[-1][0] if log else None
 
 
-def render_all(results: dict[str, Any], origin: str) -> tuple[dict[str, str], dict[str, str]]:
+def section_renderers(package: str | None = None) -> dict[str, Any]:
+    """The renderers of :mod:`bellman.reporting.sections`, or of another package of sections.
+
+    Another package (``--sections``) serves the pipeline tests, which build a tiny fake
+    project through the real Makefile rules.
+    """
+    if package is None or package == "bellman.reporting.sections":
+        return renderers()
+    module = importlib.import_module(package)
+    found = {}
+    for info in sorted(pkgutil.iter_modules(module.__path__), key=lambda m: m.name):
+        sub = importlib.import_module(f"{package}.{info.name}")
+        found[info.name] = sub.render
+    return found
+
+
+def render_all(
+    results: dict[str, Any], origin: str, sections: str | None = None
+) -> tuple[dict[str, str], dict[str, str]]:
     """Every section's files, by name, and which section wrote each (sorted).
 
     A renderer's error is re-raised as :class:`ResultsError` naming the file and the key it
@@ -130,7 +190,7 @@ def render_all(results: dict[str, Any], origin: str) -> tuple[dict[str, str], di
     """
     written: dict[str, str] = {}
     files: dict[str, str] = {}
-    for section, render in renderers().items():
+    for section, render in section_renderers(sections).items():
         log: list[tuple[str, Any]] = []
         try:
             out = render(view(results, origin, log))
@@ -163,7 +223,7 @@ def render_all(results: dict[str, Any], origin: str) -> tuple[dict[str, str], di
     return dict(sorted(written.items())), files
 
 
-def build_tex() -> list[Path]:
+def build_tex(sections: str | None = None) -> list[Path]:
     """Run every section renderer on results.json; replace build/generated/ all at once.
 
     Every file is rendered in memory first (a failing renderer leaves generated/ untouched),
@@ -174,7 +234,7 @@ def build_tex() -> list[Path]:
     origin = str(paths.RESULTS.relative_to(paths.ROOT)) if paths.RESULTS.is_relative_to(
         paths.ROOT) else str(paths.RESULTS)  # fmt: skip
     results = load_json(paths.RESULTS)
-    written, files = render_all(results, origin)
+    written, files = render_all(results, origin, sections)
     manifest_text = dumps_json(written)
     target = paths.GENERATED
     parent = target.parent
@@ -220,13 +280,14 @@ def main(argv: list[str] | None = None) -> int:
     sub = parser.add_subparsers(dest="step", required=True)
     res = sub.add_parser("results", help="merge fragments into build/results.json")
     res.add_argument("stems", nargs="+", help="notebook stems whose fragments to merge")
-    sub.add_parser("tex", help="generate LaTeX macros and tables from build/results.json")
+    tex = sub.add_parser("tex", help="generate LaTeX macros and tables from build/results.json")
+    tex.add_argument("--sections", default=None, help="package of section renderers")
     args = parser.parse_args(argv)
     try:
         if args.step == "results":
             print(f"wrote {build_results(args.stems).relative_to(paths.ROOT)}")
         else:
-            files = build_tex()
+            files = build_tex(args.sections)
             where = paths.GENERATED.relative_to(paths.ROOT)
             print(f"generated {len(files)} LaTeX files in {where}")
     except (ResultsError, ClaimError) as err:
