@@ -40,12 +40,12 @@ def _raises(message, fn, *args, **kwargs):
 
 
 def test_q2_gamma_messages_and_bounds():
-    _raises("gamma must be a number, got 'x'", check_gamma, "x")
-    _raises("gamma must be a number, got None", check_gamma, None)
-    _raises("gamma must lie in [0, 1], got 1.5", check_gamma, 1.5)
-    _raises("gamma must lie in [0, 1], got -0.5", check_gamma, -0.5)
-    _raises("gamma must lie in [0, 1), got 1.0", check_gamma, 1.0, allow_one=False)
-    _raises("gamma must lie in [0, 1], got inf", check_gamma, float("inf"))
+    _raises("gamma must be a number in [0, 1], got 'x' (str)", check_gamma, "x")
+    _raises("gamma must be a number in [0, 1], got None (NoneType)", check_gamma, None)
+    _raises("gamma must be a number in [0, 1], got 1.5 (float)", check_gamma, 1.5)
+    _raises("gamma must be a number in [0, 1], got -0.5 (float)", check_gamma, -0.5)
+    _raises("gamma must be a number in [0, 1), got 1.0 (float)", check_gamma, 1.0, allow_one=False)
+    _raises("gamma must be a number in [0, 1], got inf (float)", check_gamma, float("inf"))
     assert check_gamma(0.0) == 0.0 and check_gamma(0) == 0.0
     assert check_gamma(0.0, allow_one=False) == 0.0
     assert check_gamma(0.999, allow_one=False) == 0.999
@@ -53,7 +53,7 @@ def test_q2_gamma_messages_and_bounds():
 
 
 def test_q2_distribution_rows_messages():
-    _raises("M contains NaN or infinite entries", check_distribution_rows,
+    _raises("M must not contain NaN", check_distribution_rows,
             np.array([[np.nan, 1.0]]), "M")  # fmt: skip
     # the first negative entry is named, not the first zero nor the first entry below 1
     _raises(f"M must be non-negative, got {_f(-0.25)} at index (1, 0)", check_distribution_rows,
@@ -91,7 +91,7 @@ def test_q2_dense_model_messages():
             FiniteMDP, P, R, 0.5, ("a", "b"), terminal=np.array([False, True, True]))  # fmt: skip
     _raises("terminal state 1 must be absorbing under every action",
             FiniteMDP, P, R, 0.5, ("a", "b"), terminal=np.array([False, True]))  # fmt: skip
-    _raises("gamma must lie in [0, 1], got 2", FiniteMDP, P, R, 2, ("a", "b"))
+    _raises("gamma must be a number in [0, 1], got 2 (int)", FiniteMDP, P, R, 2, ("a", "b"))
 
 
 def test_q2_sparse_model_messages():
@@ -152,11 +152,9 @@ def test_q2_the_stored_model_is_a_frozen_copy(sparse):
     assert g.gamma == 0.5 and g.state_names == ("l", "m", "r")
     assert_array_equal(g.terminal, [False, False, True])
     assert_array_equal(g.expected_reward, m.expected_reward)
-    # names are stored as strings
-    n = FiniteMDP(np.ones((1, 2, 1)), np.zeros((1, 2)), 0.5, (0, 1), (7,))
+    n = FiniteMDP(np.ones((1, 2, 1)), np.zeros((1, 2)), 0.5, ["0", "1"], ["7"])
     assert n.action_names == ("0", "1") and n.state_names == ("7",)
     assert n.action_index("1") == 1
-    assert n.state_names == ("7",)
     assert FiniteMDP(np.ones((1, 1, 1)), np.zeros((1, 1)), 0.5, ("a",)).state_names is None
 
 

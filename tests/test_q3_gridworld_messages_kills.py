@@ -22,17 +22,29 @@ def _raises(message, fn, *args, **kwargs):
 
 def test_q3_construction_messages():
     for size in (1, True, 2.0, "5"):
-        _raises(f"size must be an integer >= 2, got {size!r}", Gridworld, size=size)
-    _raises("interpretation must be one of ('in', 'enter'), got 'on'",
+        _raises(
+            f"size must be an integer >= 2, got {size!r} ({type(size).__name__})",
+            Gridworld,
+            size=size,
+        )
+    _raises("interpretation must be one of 'in', 'enter', got 'on' (str)",
             Gridworld, interpretation="on")  # fmt: skip
-    _raises("a_prime must be a (row, col) cell inside the 5x5 grid, got (5, 1)",
+    _raises("a_prime must be a (row, col) cell of two integers inside the 5x5 grid, "
+            "got (5, 1) (tuple)",
             Gridworld, a_prime=(5, 1))  # fmt: skip
-    _raises("b must be a (row, col) cell inside the 5x5 grid, got (0, -1)", Gridworld, b=(0, -1))
-    _raises("b_prime must be a (row, col) cell inside the 5x5 grid, got [2, 3]",
-            Gridworld, b_prime=[2, 3])  # fmt: skip
-    _raises("a must be a (row, col) cell inside the 5x5 grid, got (0, 1, 2)",
+    _raises(
+        "b must be a (row, col) cell of two integers inside the 5x5 grid, got (0, -1) (tuple)",
+        Gridworld,
+        b=(0, -1),
+    )
+    _raises("a must be a (row, col) cell of two integers inside the 5x5 grid, "
+            "got (0, 1, 2) (tuple)",
             Gridworld, a=(0, 1, 2))  # fmt: skip
-    _raises("a must be a (row, col) cell inside the 5x5 grid, got (0.0, 1)", Gridworld, a=(0.0, 1))
+    _raises(
+        "a must be a (row, col) cell of two integers inside the 5x5 grid, got (0.0, 1) (tuple)",
+        Gridworld,
+        a=(0.0, 1),
+    )
     _raises("A and B must be different cells, both are (0, 1)", Gridworld, b=(0, 1))
     # the smallest grid and cells on its far edges are accepted
     g = Gridworld(size=2, a=(1, 1), a_prime=(0, 0), b=(1, 0), b_prime=(0, 1))
@@ -42,8 +54,17 @@ def test_q3_construction_messages():
 
 def test_q3_state_cell_and_action_messages():
     g = Gridworld()
-    _raises("cell must be a (row, col) cell inside the 5x5 grid, got (5, 0)", g.state, (5, 0))
-    _raises("cell must be a (row, col) cell inside the 5x5 grid, got (0, 5)", g.step, (0, 5), 0)
+    _raises(
+        "cell must be a (row, col) cell of two integers inside the 5x5 grid, got (5, 0) (tuple)",
+        g.state,
+        (5, 0),
+    )
+    _raises(
+        "cell must be a (row, col) cell of two integers inside the 5x5 grid, got (0, 5) (tuple)",
+        g.step,
+        (0, 5),
+        0,
+    )
     _raises("state must lie in [0, 25), got 25", g.cell, 25)
     _raises("state must lie in [0, 25), got -1", g.cell, -1)
     assert g.cell(24) == (4, 4) and g.cell(0) == (0, 0) and g.cell(7) == (1, 2)

@@ -80,17 +80,22 @@ def test_q5_tolerance_and_iteration_messages():
         return iterative_policy_evaluation(m, uniform_policy(m), **kw)
 
     for fn in (value_iteration, ipe):
-        _raises("tol must be a positive number, got 'x'", fn, mdp, tol="x")
-        _raises("tol must be a positive number, got 0.0", fn, mdp, tol=0.0)
-        _raises("tol must be a positive number, got -1", fn, mdp, tol=-1)
-        _raises("tol must be a positive number, got nan", fn, mdp, tol=float("nan"))
-        _raises("max_iter must be a positive integer, got 0", fn, mdp, max_iter=0)
-        _raises("max_iter must be a positive integer, got True", fn, mdp, max_iter=True)
-        _raises("max_iter must be a positive integer, got 2.0", fn, mdp, max_iter=2.0)
+        _raises("tol must be a positive number, got 'x' (str)", fn, mdp, tol="x")
+        _raises("tol must be a positive number, got 0.0 (float)", fn, mdp, tol=0.0)
+        _raises("tol must be a positive number, got -1 (int)", fn, mdp, tol=-1)
+        _raises("tol must be a positive number, got nan (float)", fn, mdp, tol=float("nan"))
+        _raises("max_iter must be a positive integer, got 0 (int)", fn, mdp, max_iter=0)
+        _raises("max_iter must be a positive integer, got True (bool)", fn, mdp, max_iter=True)
+        _raises("max_iter must be a positive integer, got 2.0 (float)", fn, mdp, max_iter=2.0)
     assert value_iteration(mdp, max_iter=np.int64(200)).converged
     assert value_iteration(mdp, tol=1).converged
     for bad in (0, True, 1.0):
-        _raises(f"max_iter must be a positive integer, got {bad!r}", policy_iteration, mdp, bad)
+        _raises(
+            f"max_iter must be a positive integer, got {bad!r} ({type(bad).__name__})",
+            policy_iteration,
+            mdp,
+            bad,
+        )
     assert policy_iteration(mdp, max_iter=np.int64(1)).iterations == 1
     _raises(
         "value_iteration needs gamma < 1 on a continuing MDP (the Q5 bound and the stopping "
@@ -102,10 +107,10 @@ def test_q5_tolerance_and_iteration_messages():
 def test_q5_value_messages():
     mdp = two_state()
     _raises("v must have shape (S,) = (2,), got (3,)", q_from_v, mdp, [0.0, 0.0, 0.0])
-    _raises("v contains NaN or infinite values", q_from_v, mdp, [np.nan, 0.0])
+    _raises("v must not contain NaN", q_from_v, mdp, [np.nan, 0.0])
     _raises("v contains NaN or infinite values", bellman_optimality, mdp, [np.inf, 0.0])
     _raises("v0 must have shape (S,) = (2,), got (1,)", value_iteration, mdp, v0=[0.0])
-    _raises("v0 contains NaN or infinite values", iterative_policy_evaluation, mdp,
+    _raises("v0 must not contain NaN", iterative_policy_evaluation, mdp,
             uniform_policy(mdp), v0=[np.nan, 0.0])  # fmt: skip
     # the start is copied, not overwritten
     v0 = np.array([1.0, 1.0])
@@ -117,7 +122,7 @@ def test_q5_value_messages():
 @pytest.mark.filterwarnings("ignore::scipy.sparse.linalg.MatrixRankWarning")
 def test_q2_policy_evaluation_messages():
     mdp = two_state()
-    _raises("method must be 'auto', 'dense' or 'sparse', got 'lu'",
+    _raises("method must be one of 'auto', 'dense', 'sparse', got 'lu' (str)",
             policy_evaluation, mdp, uniform_policy(mdp), "lu")  # fmt: skip
     _raises(
         "gamma = 1 makes I - gamma P_pi singular (P_pi has eigenvalue 1): use gamma < 1, "
@@ -127,8 +132,9 @@ def test_q2_policy_evaluation_messages():
     wait = deterministic_policy(episodic(), [1, 1, 1])
     for method in ("dense", "sparse"):
         _raises(
-            "I - gamma P_pi is singular for gamma = 1.0: the policy does not end the episode "
-            "with probability 1 from every state",
+            "policy_evaluation: gamma = 1 needs the policy pi to reach a terminal state with "
+            "probability 1, but from state 0 it never does (2 such states), so I - P_pi is "
+            "singular; use gamma < 1",
             policy_evaluation, episodic(), wait, method,
         )  # fmt: skip
 
