@@ -163,13 +163,14 @@ def episode_batches(config: RandomWalkConfig) -> list[EpisodeBatch]:
     return [pad_episodes([run[e] for run in per_run]) for e in range(config.n_episodes)]
 
 
-def rms_study(
+def rms_totals(
     config: RandomWalkConfig, batches: list[EpisodeBatch], learner: Any, params: tuple
 ) -> np.ndarray:
-    """Average RMS error ``[parameter, alpha]`` of ``learner(V, batch, param, alphas)``.
+    """Each run's RMS error summed over the episodes, ``[parameter, run, alpha]``.
 
-    Every run starts from ``V = 0``; after each episode the RMS error over the states is
-    taken; the errors are averaged over episodes and runs.
+    Every run starts from ``V = 0`` and learns with ``learner(V, batch, param, alphas)``; after
+    each episode the RMS error over the states is taken and added up. :func:`rms_study` averages
+    these sums over the episodes and runs; the grader keeps the runs apart to judge the spread.
     """
     _check_config(config, RandomWalkConfig)
     if isinstance(batches, str) or not isinstance(batches, list | tuple) or not batches:
@@ -179,13 +180,27 @@ def rms_study(
     walk = config.walk()
     truth = walk.true_values()
     alphas = np.asarray(config.alphas, dtype=float)
-    out = np.empty((len(params), alphas.size))
+    out = np.empty((len(params), config.n_runs, alphas.size))
     for k, p in enumerate(params):
         V = np.zeros((config.n_runs, alphas.size, walk.n_states + 1))
         total = np.zeros((config.n_runs, alphas.size))
         for batch in batches:
             V = learner(V, batch, p, alphas)
             total += np.sqrt(np.mean((V[:, :, : walk.n_states] - truth) ** 2, axis=-1))
+        out[k] = total
+    return out
+
+
+def rms_study(
+    config: RandomWalkConfig, batches: list[EpisodeBatch], learner: Any, params: tuple
+) -> np.ndarray:
+    """Average RMS error ``[parameter, alpha]`` of ``learner(V, batch, param, alphas)``.
+
+    :func:`rms_totals` averaged over the runs and divided by the number of episodes.
+    """
+    totals = rms_totals(config, batches, learner, params)
+    out = np.empty((totals.shape[0], totals.shape[2]))
+    for k, total in enumerate(totals):
         out[k] = total.mean(axis=0) / len(batches)
     return out
 

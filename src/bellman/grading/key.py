@@ -115,21 +115,10 @@ class RMSKey:
 def per_run_rms(config: rw.RandomWalkConfig, batches: list, learner, params: tuple) -> np.ndarray:
     """Each run's RMS error, ``(n_runs, len(params), len(alphas))``.
 
-    :func:`bellman.experiments.random_walk.rms_study` before its mean over the runs (the same
-    protocol; a test checks that the mean equals it).
+    :func:`bellman.experiments.random_walk.rms_totals` per episode, the runs kept apart (the
+    study's :func:`~bellman.experiments.random_walk.rms_study` is their mean; a test checks it).
     """
-    walk = config.walk()
-    truth = walk.true_values()
-    alphas = np.asarray(config.alphas, dtype=float)
-    out = np.empty((config.n_runs, len(params), alphas.size))
-    for k, p in enumerate(params):
-        V = np.zeros((config.n_runs, alphas.size, walk.n_states + 1))
-        total = np.zeros((config.n_runs, alphas.size))
-        for batch in batches:
-            V = learner(V, batch, p, alphas)
-            total += np.sqrt(np.mean((V[:, :, : walk.n_states] - truth) ** 2, axis=-1))
-        out[:, k] = total / len(batches)
-    return out
+    return rw.rms_totals(config, batches, learner, params).transpose(1, 0, 2) / len(batches)
 
 
 @cache
