@@ -204,6 +204,26 @@ def as_index_array(value: Any, name: str, size: int) -> np.ndarray:
     return out
 
 
+def _items(value: Any, name: str, kind: str) -> tuple[Any, ...]:
+    """The items of a 1-d sequence (list, tuple or array), never of a string or a scalar."""
+    if isinstance(value, str | bytes) or _is_bool(value) or not isinstance(value, Iterable):
+        raise fail(name, f"a sequence of {kind}", value)
+    if isinstance(value, np.ndarray) and value.ndim != 1:
+        raise fail(name, f"a 1-d sequence of {kind}", value)
+    return tuple(value)
+
+
+def _check_count(
+    out: tuple[Any, ...], value: Any, name: str, kind: str, *, nonempty: bool, unique: bool
+) -> None:
+    if nonempty and not out:
+        raise fail(name, f"a non-empty sequence of {kind}", value)
+    if unique and len(set(out)) != len(out):
+        dup = next(v for v in out if out.count(v) > 1)
+        shown = f"{dup:g}" if isinstance(dup, float) else str(dup)
+        raise ValueError(f"{name} must not repeat a value, got {shown} twice")
+
+
 def as_int_sequence(
     value: Any,
     name: str,
@@ -215,21 +235,13 @@ def as_int_sequence(
     length: int | None = None,
 ) -> tuple[int, ...]:
     """A tuple of integers (from a list, tuple or integer array), each checked by :func:`as_int`."""
-    if isinstance(value, str | bytes) or _is_bool(value) or not isinstance(value, Iterable):
-        raise fail(name, "a sequence of integers", value)
-    if isinstance(value, np.ndarray) and value.ndim != 1:
-        raise fail(name, "a 1-d sequence of integers", value)
-    items = tuple(value)
+    items = _items(value, name, "integers")
     out = tuple(
         as_int(v, f"{name}[{i}]", minimum=minimum, maximum=maximum) for i, v in enumerate(items)
     )
-    if nonempty and not out:
-        raise fail(name, "a non-empty sequence of integers", value)
+    _check_count(out, value, name, "integers", nonempty=nonempty, unique=unique)
     if length is not None and len(out) != length:
         raise fail(name, f"a sequence of {length} integers", value)
-    if unique and len(set(out)) != len(out):
-        dup = next(v for v in out if out.count(v) > 1)
-        raise ValueError(f"{name} must not repeat a value, got {dup} twice")
     return out
 
 
@@ -245,17 +257,9 @@ def as_float_sequence(
     unique: bool = False,
 ) -> tuple[float, ...]:
     """A tuple of finite numbers (from a list, tuple or array), each checked by :func:`as_float`."""
-    if isinstance(value, str | bytes) or _is_bool(value) or not isinstance(value, Iterable):
-        raise fail(name, "a sequence of numbers", value)
-    if isinstance(value, np.ndarray) and value.ndim != 1:
-        raise fail(name, "a 1-d sequence of numbers", value)
     out = tuple(
         as_float(v, f"{name}[{i}]", low=low, high=high, low_open=low_open, high_open=high_open)
-        for i, v in enumerate(tuple(value))
+        for i, v in enumerate(_items(value, name, "numbers"))
     )
-    if nonempty and not out:
-        raise fail(name, "a non-empty sequence of numbers", value)
-    if unique and len(set(out)) != len(out):
-        dup = next(v for v in out if out.count(v) > 1)
-        raise ValueError(f"{name} must not repeat a value, got {dup:g} twice")
+    _check_count(out, value, name, "numbers", nonempty=nonempty, unique=unique)
     return out
