@@ -15,7 +15,9 @@ for name in first second; do
   git -C "$tmp/$name" checkout --quiet "$commit"
   echo "building $name clone ..."
   make -C "$tmp/$name" report > "$tmp/$name.log" 2>&1 || { tail -30 "$tmp/$name.log"; echo "build of the $name clone failed"; exit 1; }
-  (cd "$tmp/$name/build" && find results.json report.pdf generated figures notebooks -type f ! -name '.*' -print0 \
+  # *.token: each notebook run's freshness witness, random by design (a stale fragment must not
+  # pass for a new one), so it is the one file under build/notebooks that must differ.
+  (cd "$tmp/$name/build" && find results.json report.pdf generated figures notebooks -type f ! -name '.*' ! -name '*.token' -print0 \
      | sort -z | xargs -0 sha256sum) > "$tmp/$name.sha256"
 done
 if diff -u "$tmp/first.sha256" "$tmp/second.sha256"; then

@@ -25,9 +25,9 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from tqdm.auto import tqdm
 
 from bellman.envs.cartpole import THETA_THRESHOLD, X_THRESHOLD, CartPoleDiscretizer
+from bellman.experiments.progress import progress_bar
 from bellman.learning.q_learning import greedy_actions
 from bellman.learning.schedules import Constant, LogarithmicDecay, Schedule
 from bellman.validation import (
@@ -532,10 +532,10 @@ def run(config: CartPoleConfig, progress: bool = True) -> CartPoleResult:
     progress = as_bool(progress, "progress")
     disc = config.discretizer()
     results = []
-    with tqdm(
+    with progress_bar(
         total=len(config.seeds) * config.n_episodes,
         desc=f"CartPole {config.name}",
-        disable=not progress or None,
+        enabled=progress,
         leave=False,
     ) as bar:
         for seed in config.seeds:

@@ -43,7 +43,6 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 from gymnasium.utils import seeding
-from tqdm.auto import tqdm
 
 from bellman.envs.cartpole import CartPoleDiscretizer
 from bellman.experiments.cartpole import (
@@ -60,6 +59,7 @@ from bellman.experiments.cartpole import (
     schedule_table,
     solve_quantile,
 )
+from bellman.experiments.progress import progress_bar
 from bellman.learning.q_learning import _epsilon_greedy_kernel, _greedy_kernel, _q_update_kernel
 from bellman.learning.schedules import Schedule
 from bellman.validation import as_bool, as_int, as_int_sequence, fail
@@ -406,10 +406,10 @@ def run_batched(config: CartPoleConfig, progress: bool = True) -> CartPoleResult
     config = _check_config(config)
     progress = as_bool(progress, "progress")
     disc = config.discretizer()
-    with tqdm(
+    with progress_bar(
         total=len(config.seeds) * config.n_episodes,
         desc=f"CartPole {config.name} (batched)",
-        disable=not progress or None,
+        enabled=progress,
         leave=False,
     ) as bar:
         trained = train_batched(config, progress=bar)
@@ -482,10 +482,10 @@ def sensitivity(
     solved: list[list[int]] = []
     per_seed: list[list[list[int | None]]] = []
     used: list[list[int]] = []
-    with tqdm(
+    with progress_bar(
         total=len(bins_options),
         desc="sensitivity",
-        disable=not progress or None,
+        enabled=progress,
         leave=False,
     ) as bar:
         for bins in bins_options:

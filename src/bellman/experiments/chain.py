@@ -13,9 +13,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from tqdm.auto import tqdm
 
 from bellman.envs.chain import ACTION_NAMES, ChainEnv, chain_mdp, state_names
+from bellman.experiments.progress import progress_bar
 from bellman.learning.q_learning import epsilon_greedy, q_learning_update
 from bellman.learning.schedules import Constant, InverseTimeDecay, Schedule
 from bellman.planning import value_iteration
@@ -180,8 +180,8 @@ def run(config: ChainConfig, progress: bool = True) -> ChainResult:
     vi = value_iteration(mdp, tol=1e-12)
     q_star = vi.q[: config.n_states]
     runs = []
-    for eps in tqdm(
-        [config.epsilon, Constant(0.0)], desc="chain", disable=not progress or None, leave=False
+    for eps in progress_bar(
+        [config.epsilon, Constant(0.0)], desc="chain", enabled=progress, leave=False
     ):
         runs.append(train(config, q_star, eps))
     return ChainResult(config, q_star, vi.values[: config.n_states], vi.iterations, *runs)
