@@ -67,7 +67,10 @@ def _fixture(**tweak):
     for key, what, cfg in cs.path_configs(STUDY):
         frames, evals = tweak.get(key, PATH_DATA[key])
         path.append((key, what, _result(cfg, frames, evals)))
-    ours = _result(cs.study_ours(STUDY), (SOLVES_AT_100, SOLVES_AT_115), ([500, 500], [500, 500]))
+    ours = _result(
+        cs.study_ours(STUDY),
+        *tweak.get("ours", ((SOLVES_AT_100, SOLVES_AT_115), ([500, 500], [500, 500]))),
+    )
     no_mirror = _result(
         cs.study_ours(STUDY, mirror=False),
         (SOLVES_AT_115, SOLVES_AT_115),
@@ -75,9 +78,13 @@ def _fixture(**tweak):
     )
     scalar = _result(cs.study_ours(STUDY, seeds=(0,)), (SOLVES_AT_100,), ([500, 500],))
     public = {
-        "chan": _result(cs.chan_config(**STUDY.common()), ([10], [20]), ([100, 200], [300, 400])),
+        "chan": _result(
+            cs.chan_config(**STUDY.common()),
+            *tweak.get("chan", (([10], [20]), ([100, 200], [300, 400]))),
+        ),
         "mutsch": _result(
-            cs.mutsch_config(**STUDY.common()), (SOLVES_AT_100, SOLVES_AT_100), ([9, 9], [9, 9])
+            cs.mutsch_config(**STUDY.common()),
+            *tweak.get("mutsch", ((SOLVES_AT_100, SOLVES_AT_100), ([9, 9], [9, 9]))),
         ),
     }
     grid = {
@@ -172,32 +179,36 @@ def test_claims_flip_with_the_data():
     assert any(d["name"] == "QSevenAsgVerdict" and d["holds"] for d in record["claims"])
 
 
+# A hand-made chain: exploration does not help (1.0 vs 1.0) until q_error_final is lowered.
+CHAIN = {
+    "config": {
+        "gamma": 0.9,
+        "left_reward": 1.0,
+        "right_reward": 10.0,
+        "n_episodes": 3,
+        "max_steps": 10,
+        "alpha": Constant(0.5).to_dict(),
+        "epsilon": Constant(0.5).to_dict(),
+        "seed": 0,
+    },
+    "steps": 12,
+    "q_error_final": 1.0,
+    "q_error_final_no_exploration": 1.0,
+    "visits": [[1, 1]] * 5,
+    "visits_no_exploration": [[1, 0]] * 5,
+    "vi_iterations": 4,
+    "q_error_per_episode": [3.0, 2.0, 1.0],
+    "q_star": [[1.0, 2.0]] * 5,
+    "q_learned": [[1.0, 2.0]] * 5,
+    "q_learned_no_exploration": [[1.0, 0.0]] * 5,
+    "states": list("ABCDE"),
+}
+
+
 def test_chain_claims_refuse_when_exploration_does_not_help():
     from bellman.reporting.sections import q7
 
-    chain = {
-        "config": {
-            "gamma": 0.9,
-            "left_reward": 1.0,
-            "right_reward": 10.0,
-            "n_episodes": 3,
-            "max_steps": 10,
-            "alpha": Constant(0.5).to_dict(),
-            "epsilon": Constant(0.5).to_dict(),
-            "seed": 0,
-        },
-        "steps": 12,
-        "q_error_final": 1.0,
-        "q_error_final_no_exploration": 1.0,
-        "visits": [[1, 1]] * 5,
-        "visits_no_exploration": [[1, 0]] * 5,
-        "vi_iterations": 4,
-        "q_error_per_episode": [3.0, 2.0, 1.0],
-        "q_star": [[1.0, 2.0]] * 5,
-        "q_learned": [[1.0, 2.0]] * 5,
-        "q_learned_no_exploration": [[1.0, 0.0]] * 5,
-        "states": list("ABCDE"),
-    }
+    chain = CHAIN
     with pytest.raises(ClaimError, match="exploration_converges_closer"):
         q7.render({"chain": chain})
     out = q7.render({"chain": {**chain, "q_error_final": 1e-9}})
