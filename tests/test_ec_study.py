@@ -11,7 +11,6 @@ import json
 import re
 
 import numpy as np
-import pytest
 from numpy.testing import assert_allclose
 
 from bellman import paths
@@ -99,22 +98,6 @@ def test_ec_bias_variance_same_seed_same_bytes():
     assert dumps_json(run_bias_variance(cfg).as_json()) == dumps_json(
         run_bias_variance(cfg).as_json()
     )
-
-
-@pytest.fixture
-def claims_not_enforced(monkeypatch):
-    """Record the renderer's claims without enforcing them.
-
-    The reduced study is too small for the prose, which describes the full study, to hold
-    (its exponents, lengths and biases differ); this test checks the renderer's structure.
-    The claims themselves are flipped and checked in the section's ``*_render`` tests.
-    """
-    from bellman.reporting.claims import Claims
-
-    def record(self, name, statement, holds, **numbers):
-        self._log(name, "require", statement, bool(holds), numbers)
-
-    monkeypatch.setattr(Claims, "require", record)
 
 
 def test_ec_section_renders_every_macro_and_table(claims_not_enforced):

@@ -172,22 +172,6 @@ def test_q5_study_refuses_a_bad_config(kwargs, match):
         ScaleConfig(**kwargs)
 
 
-@pytest.fixture
-def claims_not_enforced(monkeypatch):
-    """Record the renderer's claims without enforcing them.
-
-    The reduced study is too small for the prose, which describes the full study, to hold
-    (its exponents, lengths and biases differ); this test checks the renderer's structure.
-    The claims themselves are flipped and checked in the section's ``*_render`` tests.
-    """
-    from bellman.reporting.claims import Claims
-
-    def record(self, name, statement, holds, **numbers):
-        self._log(name, "require", statement, bool(holds), numbers)
-
-    monkeypatch.setattr(Claims, "require", record)
-
-
 def test_q5_study_section_renders_every_macro_the_appendix_uses(small, claims_not_enforced):
     results = json.loads(dumps_json({"scale": small}))
     files = render(results)
