@@ -193,7 +193,7 @@ MODULE ?=
 SURVIVORS ?=
 mutation: $(VENV_OK) ## Mutation testing with mutmut (MODULE=learning, learning/td, envs...); kill rates per module and layer
 	@$(VPY) -c 'import mutmut' 2>/dev/null || { echo "ERROR: mutmut is missing from .venv; it is in the dev extra (pip install 'mutmut==3.8.1')"; exit 1; }
-	nice -n 19 $(VPY) tools/mutation_run.py $(if $(SURVIVORS),--survivors,) $(MODULE)
+	nice -n 19 $(VPY) tools/mutation_run.py --jobs $(JOBS) $(if $(SURVIVORS),--survivors,) $(MODULE)
 
 lint: $(VENV_OK) ## ruff check and format check of src, tests and notebooks; notebooks without outputs
 	$(VPY) -m ruff check src tests benchmarks notebooks tools

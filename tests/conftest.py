@@ -7,7 +7,9 @@ grader reads one line per question.
 
 from __future__ import annotations
 
+import os
 import re
+import sys
 from collections import defaultdict
 
 import pytest
@@ -21,7 +23,38 @@ settings.register_profile(
     print_blob=True,
     suppress_health_check=[HealthCheck.too_slow],
 )
-settings.load_profile("ci")
+# Under mutation testing (mutmut sets MUTANT_UNDER_TEST), each mutant reruns the tests that
+# reach its function: fewer hypothesis examples keep a run practical. This can only let a
+# mutant survive that 50 examples would have killed, so it errs against the kill rate.
+settings.register_profile("mutation", parent=settings.get_profile("ci"), max_examples=15)
+settings.load_profile("mutation" if "MUTANT_UNDER_TEST" in os.environ else "ci")
+
+#: Verdicts on which mutmut runs a mutant's tests (not the stats, clean or forced-fail runs).
+_MUTMUT_SETUP_RUNS = {"", "stats", "fail", "mutant_generation"}
+
+
+def pytest_collection_modifyitems(session, config, items):
+    """Under mutmut, run a mutant's tests fastest first (its run stops at the first failure).
+
+    The durations are those mutmut recorded on the unmutated code (its ``stats`` run, held by
+    the mutmut process this run was forked from). A test file stays together (its module
+    fixtures are built once); files go in the order of their fastest selected test.
+    """
+    name = os.environ.get("MUTANT_UNDER_TEST")
+    state_module = sys.modules.get("mutmut.state")
+    if name is None or name in _MUTMUT_SETUP_RUNS or state_module is None:
+        return
+    durations = state_module.state().duration_by_test
+
+    def cost(item) -> float:
+        return durations.get(item.nodeid, float("inf"))
+
+    first: dict[str, float] = {}
+    for item in items:
+        f = item.nodeid.split("::")[0]
+        first[f] = min(first.get(f, float("inf")), cost(item))
+    items.sort(key=lambda it: (first[it.nodeid.split("::")[0]], it.nodeid.split("::")[0], cost(it)))
+
 
 _QUESTION = re.compile(r"test_(q\d+|ec)_")
 _ORDER = ["Q1", "Q2", "Q3", "Q4", "Q5", "Q6", "Q7", "EC"]

@@ -35,7 +35,9 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "src" / "bellman"
-EQUIVALENT = ROOT / "mutation" / "equivalent.md"
+#: Equivalent mutants: ``mutation/equivalent.md`` and ``mutation/equivalent-*.md`` (per layer).
+EQUIVALENT_FILES = "equivalent*.md"
+EQUIVALENT_DIR = ROOT / "mutation"
 OUT = ROOT / "build" / "mutation"
 
 #: The layers the kill-rate goal is stated for, each a list of module-name prefixes.
@@ -98,10 +100,13 @@ _DIFF = re.compile(r"^\s+`(?P<sign>[-+]) (?P<line>.*)`\s*$")
 def load_equivalent() -> dict[str, list[str]]:
     """Mutant name -> the changed lines recorded for it (``- old`` / ``+ new``)."""
     entries: dict[str, list[str]] = {}
+    lines = [
+        line
+        for path in sorted(EQUIVALENT_DIR.glob(EQUIVALENT_FILES))
+        for line in [*path.read_text(encoding="utf-8").splitlines(), ""]
+    ]
     current = None
-    if not EQUIVALENT.is_file():
-        return entries
-    for line in EQUIVALENT.read_text(encoding="utf-8").splitlines():
+    for line in lines:
         m = _ENTRY.match(line)
         if m:
             current = m.group("name")
@@ -207,7 +212,7 @@ def render(summary: dict) -> str:
         )
     if summary["stale_equivalent"]:
         lines.append(
-            "stale entries of mutation/equivalent.md (diff changed): "
+            "stale entries of mutation/equivalent*.md (diff changed): "
             + ", ".join(summary["stale_equivalent"])
         )
     lines.append(f"{len(summary['survivors'])} surviving mutants: `mutmut results` lists them")
@@ -223,7 +228,15 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="re-test only the mutants of MODULE that survived or had no test",
     )
+    parser.add_argument(
+        "--jobs",
+        type=int,
+        default=int(os.environ.get("MUTATION_JOBS", "0")) or os.cpu_count() or 1,
+        help="mutants tested at once (default: MUTATION_JOBS, else one per CPU)",
+    )
     args = parser.parse_args(argv)
+    if args.jobs < 1:
+        parser.error(f"--jobs must be a positive integer, got {args.jobs}")
     os.chdir(ROOT)
     status = 0
     if not args.summary:
@@ -237,7 +250,7 @@ def main(argv: list[str] | None = None) -> int:
             ]
             if not globs:
                 print("no surviving or pending mutant to re-test")
-        cmd = [sys.executable, "-m", "mutmut", "run", "--max-children", "1", *globs]
+        cmd = [sys.executable, "-m", "mutmut", "run", "--max-children", str(args.jobs), *globs]
         print("+", " ".join(cmd[:7]), "..." if len(cmd) > 7 else "", flush=True)
         if not (args.survivors and not globs):
             status = subprocess.run(cmd, check=False).returncode
