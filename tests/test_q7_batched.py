@@ -36,8 +36,8 @@ def _scalar(cfg: cp.CartPoleConfig) -> list[cp.TrainResult]:
         cp.CartPoleConfig(
             bins=(3, 1, 6, 6),
             gamma=0.9,
-            alpha=InverseTimeDecay(0.5, 10.0, power=0.8),
-            epsilon=LinearDecay(1.0, 0.05, 30),
+            alpha=InverseTimeDecay(start=0.5, scale=10.0, power=0.8),
+            epsilon=LinearDecay(start=1.0, end=0.05, steps=30),
             n_episodes=35,
             seeds=(5, 6, 100),
             eval_episodes=0,

@@ -94,7 +94,7 @@ class Constant(Schedule):
         return f"{self.value:g}"
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class LinearDecay(Schedule):
     """``x_t = max(end, start + (end - start) t / steps)``: a straight line, then flat."""
 
@@ -119,7 +119,7 @@ class LinearDecay(Schedule):
         return f"linear {self.start:g} to {self.end:g} over {self.steps} episodes"
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class ExponentialDecay(Schedule):
     """``x_t = max(minimum, start * rate**t)``."""
 
@@ -144,7 +144,7 @@ class ExponentialDecay(Schedule):
         return f"max({self.minimum:g}, {self.start:g} x {self.rate:g}^t)"
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class LogarithmicDecay(Schedule):
     """``x_t = max(minimum, min(start, 1 - log10((t + 1) / ratio)))``.
 
@@ -173,7 +173,7 @@ class LogarithmicDecay(Schedule):
         return f"max({self.minimum:g}, min({self.start:g}, 1 - log10((t+1)/{self.ratio:g})))"
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class InverseTimeDecay(Schedule):
     """``x_t = max(minimum, start / (1 + t / scale)**power)``.
 
