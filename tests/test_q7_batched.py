@@ -25,30 +25,63 @@ def _scalar(cfg: cp.CartPoleConfig) -> list[cp.TrainResult]:
     return [cp.train(cfg, s) for s in cfg.seeds]
 
 
-@pytest.mark.parametrize(
-    "cfg",
-    [
-        # ours: mirrored updates, gamma < 1, optimistic Q0, epsilon = 0 (ties decide early)
-        cp.ours_config(n_episodes=12, seeds=(0, 1, 2, 3), eval_episodes=0),
-        # peer: gamma = 1, alpha and epsilon log-decayed (exploration and its coin matter)
-        cp.peer_config(n_episodes=40, seeds=(7, 3, 11), eval_episodes=0),
-        # Q0 = 0, epsilon linearly decayed from 1, alpha inverse-time, gamma = 0.9, x binned
-        cp.CartPoleConfig(
-            bins=(3, 1, 6, 6),
-            gamma=0.9,
-            alpha=InverseTimeDecay(start=0.5, scale=10.0, power=0.8),
-            epsilon=LinearDecay(start=1.0, end=0.05, steps=30),
-            n_episodes=35,
-            seeds=(5, 6, 100),
-            eval_episodes=0,
-        ),
-    ],
-    ids=["ours", "peer", "decaying"],
-)
-def test_batched_trainer_is_the_scalar_driver_bit_for_bit(cfg):
+#: Three configs that differ in everything the trainer reads per slot.
+CONFIGS = {
+    # ours: mirrored updates, gamma < 1, optimistic Q0, epsilon = 0 (ties decide early)
+    "ours": cp.ours_config(n_episodes=12, seeds=(0, 1, 2, 3), eval_episodes=0),
+    # peer: gamma = 1, alpha and epsilon log-decayed (exploration and its coin matter)
+    "peer": cp.peer_config(n_episodes=40, seeds=(7, 3, 11), eval_episodes=0),
+    # Q0 = 0, epsilon linearly decayed from 1, alpha inverse-time, gamma = 0.9, x binned
+    "decaying": cp.CartPoleConfig(
+        bins=(3, 1, 6, 6),
+        gamma=0.9,
+        alpha=InverseTimeDecay(start=0.5, scale=10.0, power=0.8),
+        epsilon=LinearDecay(start=1.0, end=0.05, steps=30),
+        n_episodes=35,
+        seeds=(5, 6, 100),
+        eval_episodes=0,
+    ),
+}
+
+
+@pytest.mark.parametrize("tail", [0, 2, None], ids=["vector-only", "tail-2", "tail-default"])
+@pytest.mark.parametrize("name", list(CONFIGS))
+def test_batched_trainer_is_the_scalar_driver_bit_for_bit(name, tail):
     # Each agent of the batch has the scalar run's own streams (starting states, exploration
-    # uniforms), the same kernels and the same schedules: identical tables and frames.
-    _same(cb.train_batched(cfg), _scalar(cfg))
+    # uniforms), the same kernels and the same schedules: identical tables and frames. With
+    # tail=0 every step is a vector step; with tail=2 the last two agents are handed to the
+    # scalar path in the middle of an episode; by default (TAIL_AGENTS >= 4) all of them are.
+    cfg = CONFIGS[name]
+    _same(cb.train_batched(cfg, tail=tail), _scalar(cfg))
+
+
+@pytest.mark.parametrize("tail", [0, 3])
+@pytest.mark.parametrize("slots", [None, 4])
+def test_configs_differing_in_everything_share_one_batch(slots, tail):
+    # train_many: the three configs' ten agents in one batch (with 4 slots they queue and
+    # slots pass from an agent of one config to an agent of another) give each config's
+    # scalar runs, bit for bit.
+    configs = list(CONFIGS.values())
+    out = cb.train_many(configs, slots=slots, tail=tail)
+    assert len(out) == len(configs)
+    for cfg, trained in zip(configs, out, strict=True):
+        _same(trained, _scalar(cfg))
+
+
+def test_the_tail_hands_over_in_the_middle_of_an_episode(monkeypatch):
+    # The hand-over must happen mid-episode for the test above to exercise it: record the
+    # frames each agent had in its episode when it left its slot.
+    seen = []
+    real = cb._finish_alone
+
+    def spy(*args, **kw):
+        seen.append(kw["frames"])
+        return real(*args, **kw)
+
+    monkeypatch.setattr(cb, "_finish_alone", spy)
+    cfg = CONFIGS["ours"]
+    _same(cb.train_batched(cfg, tail=2), _scalar(cfg))
+    assert len(seen) == 2 and any(f > 0 for f in seen)
 
 
 def test_a_seed_alone_equals_the_seed_in_any_batch_and_slot():
@@ -67,7 +100,7 @@ def test_slots_refill_from_the_queue_and_shrink_at_the_end():
     # at the end the busy slots move to smaller environments. Nothing of that shows in the
     # results, which are the scalar runs.
     cfg = cp.peer_config(n_episodes=25, seeds=tuple(range(7)), eval_episodes=0)
-    _same(cb.train_batched(cfg, slots=3), _scalar(cfg))
+    _same(cb.train_batched(cfg, slots=3, tail=0), _scalar(cfg))
     bar_counts = []
 
     class Bar:
@@ -86,7 +119,7 @@ def test_stop_when_solved_agrees_with_the_definition_in_both_drivers(monkeypatch
     cfg = cp.peer_config(
         n_episodes=60, seeds=tuple(range(8)), stop_when_solved=True, eval_episodes=0
     )
-    batched = cb.train_batched(cfg, slots=3)
+    batched = cb.train_batched(cfg, slots=3, tail=0)
     _same(batched, _scalar(cfg))
     stopped = 0
     for t in batched:

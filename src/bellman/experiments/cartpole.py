@@ -331,6 +331,11 @@ class _SolvedWindow:
             self.total -= frames[-self.window - 1]
         return len(frames) >= self.window and self.total >= self.bar
 
+    @property
+    def solved(self) -> bool:
+        """Whether the last ``SOLVED_WINDOW`` episodes recorded meet ``SOLVED_THRESHOLD``."""
+        return len(self.frames) >= self.window and self.total >= self.bar
+
 
 def _make_env() -> gym.Env:
     return gym.make(ENV_ID)

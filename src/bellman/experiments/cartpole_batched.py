@@ -38,6 +38,7 @@ lowest index. All agents times all evaluation episodes run as one batch.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import gymnasium as gym
@@ -47,12 +48,15 @@ from gymnasium.utils import seeding
 from bellman.envs.cartpole import CartPoleDiscretizer
 from bellman.experiments.cartpole import (
     ENV_ID,
+    UNIFORM_BLOCK,
     CartPoleConfig,
     CartPoleResult,
     SeedResult,
     TrainResult,
     _check_tables,
     _fields,
+    _scalar_epsilon_greedy,
+    _scalar_q_update,
     _SolvedWindow,
     agent_rng,
     episodes_to_solve,
@@ -115,6 +119,7 @@ def train_batched(
     progress: Any = None,
     alphas: Sequence[Schedule] | None = None,
     slots: int | None = None,
+    tail: int | None = None,
 ) -> list[TrainResult]:
     """Train one agent per seed of ``config`` on sub-environments of one vectorized CartPole-v1.
 
@@ -133,11 +138,13 @@ def train_batched(
         Optional tqdm bar, advanced by one per finished training episode of any agent.
     alphas
         Optional step-size schedule per agent (one per seed), in place of ``config.alpha``;
-        this lets agents that differ only in their step size share one batch (the
-        sensitivity study).
+        this lets agents that differ only in their step size share one batch.
     slots
         Sub-environments stepped at once, a positive integer (default: one per seed, at most
         ``MAX_SLOTS``); with fewer slots than seeds the seeds queue for a free slot.
+    tail
+        When no seed waits and at most this many agents are still training, each finishes
+        alone on the scalar path (:func:`_finish_alone`); default ``TAIL_AGENTS``, 0 never.
 
     Returns
     -------
@@ -148,11 +155,10 @@ def train_batched(
     ------
     ValueError
         If ``config`` is not a :class:`CartPoleConfig`, ``alphas`` not one Schedule per seed,
-        or ``slots`` not a positive integer.
+        or ``slots`` or ``tail`` not a non-negative (``slots``: positive) integer.
     """
     config = _check_config(config)
-    seeds = list(config.seeds)
-    n = len(seeds)
+    n = len(config.seeds)
     if alphas is None:
         alphas = [config.alpha] * n
     if isinstance(alphas, Schedule | str | bytes) or not isinstance(alphas, Sequence):
@@ -163,49 +169,145 @@ def train_batched(
             f"alphas must hold one Schedule per seed ({n}), got {len(alphas)} "
             f"({sorted({type(a).__name__ for a in alphas})})"
         )
+    agents = [_Agent(0, seed, a) for seed, a in zip(config.seeds, alphas, strict=True)]
+    return _train_agents([config], agents, progress, slots, tail)
+
+
+def train_many(
+    configs: Sequence[CartPoleConfig],
+    progress: Any = None,
+    slots: int | None = None,
+    tail: int | None = None,
+) -> list[list[TrainResult]]:
+    """Train every seed of every config in ``configs`` as one batch: ``train_batched`` of each.
+
+    The configs may differ in everything (bins and bounds, gamma, schedules, ``q_init``, the
+    mirror, ``n_episodes``, ``stop_when_solved``): each slot carries its agent's own
+    discretization, discount, step size and exploration rate. One batch keeps every
+    sub-environment busy until the last agent of all the configs is done, where a batch per
+    config waits for its own slowest seed. ``out[c][i]`` is ``train_batched(configs[c])[i]``,
+    bit for bit (an agent's learning does not depend on its batch).
+
+    Raises
+    ------
+    ValueError
+        If ``configs`` is not a non-empty sequence of :class:`CartPoleConfig`, or ``slots``
+        or ``tail`` as in :func:`train_batched`.
+    """
+    if isinstance(configs, CartPoleConfig | str | bytes) or not isinstance(configs, Sequence):
+        raise fail("configs", "a sequence of CartPoleConfig", configs)
+    configs = [_check_config(c, f"configs[{j}]") for j, c in enumerate(configs)]
+    if not configs:
+        raise fail("configs", "a non-empty sequence of CartPoleConfig", configs)
+    agents = [_Agent(g, seed, c.alpha) for g, c in enumerate(configs) for seed in c.seeds]
+    flat = _train_agents(configs, agents, progress, slots, tail)
+    out, i = [], 0
+    for c in configs:
+        out.append(flat[i : i + len(c.seeds)])
+        i += len(c.seeds)
+    return out
+
+
+#: Agents left (and no seed waiting) at which the batch hands each one to the scalar path: one
+#: vector step costs about as much as this many scalar steps (``make bench``, ``tail``).
+TAIL_AGENTS = 8
+
+
+@dataclass(frozen=True)
+class _Agent:
+    group: int
+    """Index of its config."""
+    seed: int
+    alpha: Schedule
+
+
+class _Group:
+    """What every agent of one config shares, precomputed for the trainer."""
+
+    def __init__(self, config: CartPoleConfig, n_actions: int) -> None:
+        self.config = config
+        self.disc = disc = config.discretizer()
+        self.n_states = disc.n_states
+        self.size = disc.n_states * n_actions
+        self.gamma = float(config.gamma)
+        self.eps = schedule_table(config.epsilon, config.n_episodes).tolist()
+        self.n_episodes = int(config.n_episodes)
+        self.stop = bool(config.stop_when_solved)
+        self.mirror = bool(config.mirror)
+        # Flat offset of Q(mirror(s), A - 1 - a) within a table, for every flat (s, a).
+        self.mirror_of = (
+            (disc.mirror_table()[:, None] * n_actions + np.arange(n_actions)[::-1]).reshape(-1)
+            if self.mirror
+            else None
+        )
+        self.mirror_list = disc.mirror_table().tolist() if self.mirror else None
+        cols, _, edges32, weights = disc._compare_plan  # type: ignore[attr-defined]
+        self.cols, self.edges32, self.weights = cols, edges32, weights * float(n_actions)
+
+
+def _train_agents(
+    configs: list[CartPoleConfig],
+    agents: list[_Agent],
+    progress: Any,
+    slots: int | None,
+    tail: int | None,
+) -> list[TrainResult]:
+    """The trainer of :func:`train_batched` and :func:`train_many` (one agent per entry)."""
+    n = len(agents)
     n_slots = MAX_SLOTS if slots is None else as_int(slots, "slots", minimum=1)
     n_slots = min(n_slots, n)
-    disc = config.discretizer()
-    n_states, n_actions, n_u = disc.n_states, 2, 4
-    n_episodes = config.n_episodes
-    gamma = float(config.gamma)
-    # Per agent (plus one scratch agent, index n, that idle slots write into): its table, its
-    # step size and exploration rate per episode, and its frames per episode.
-    q = np.full((n + 1, n_states, n_actions), float(config.q_init))
-    flat_q = q.reshape(-1)
-    tables: dict[Schedule, np.ndarray] = {}
-    alpha_of = np.zeros((n + 1, n_episodes))
-    for i, a in enumerate(alphas):
-        alpha_of[i] = (
-            tables[a] if a in tables else tables.setdefault(a, schedule_table(a, n_episodes))
-        )
-    eps_of = schedule_table(config.epsilon, n_episodes)
-    alpha_rows = [row.tolist() for row in alpha_of[:n]]
-    eps_list = eps_of.tolist()
-    records = [_SolvedWindow() for _ in range(n)]  # each agent's frames and stopping rule
-    # Flat offsets: Q(s, a) of agent i is flat_q[i * S * A + s * A + a].
-    table_size = n_states * n_actions
-    if config.mirror:  # flat index of Q(s, a) of any agent -> that of Q(mirror(s), A - 1 - a)
-        mirror_of = disc.mirror_table()[:, None] * n_actions + np.arange(n_actions)[::-1]
-        mirror_sa = (np.arange(n + 1)[:, None] * table_size + mirror_of.reshape(-1)).reshape(-1)
+    tail = TAIL_AGENTS if tail is None else as_int(tail, "tail", minimum=0)
+    n_actions, n_u = 2, 4
+    groups = [_Group(c, n_actions) for c in configs]
+    # Flat tables: agent k's Q(s, a) at flat_q[offset[k] + s * A + a]; after them a scratch
+    # table, as large as the largest, that idle slots write into (never read as a result).
+    sizes = [groups[a.group].size for a in agents]
+    offset = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+    scratch = int(offset[-1])
+    flat_q = np.empty(scratch + max(sizes))
+    for k, a in enumerate(agents):
+        flat_q[offset[k] : offset[k + 1]] = float(configs[a.group].q_init)
+    flat_q[scratch:] = 0.0
+    mirror_sa = None
+    if any(g.mirror for g in groups):  # flat index of Q(s, a) -> that of Q(mirror(s), A-1-a)
+        mirror_sa = np.arange(flat_q.size, dtype=np.int64)  # (unused entries: themselves)
+        for k, a in enumerate(agents):
+            g = groups[a.group]
+            if g.mirror:
+                mirror_sa[offset[k] : offset[k + 1]] = offset[k] + g.mirror_of
         # mirror_row[j] = mirror_sa[j + A - 1]: Q(s, 0) -> Q(mirror(s), 0)
-        mirror_row = mirror_sa[n_actions - 1 :]
+        mirror_row = np.concatenate([mirror_sa[n_actions - 1 :], np.zeros(n_actions - 1, int)])
+    alpha_tables: dict[tuple[Schedule, int], list[float]] = {}
+    alpha_rows = []
+    for a in agents:
+        key = (a.alpha, groups[a.group].n_episodes)
+        if key not in alpha_tables:
+            alpha_tables[key] = schedule_table(a.alpha, key[1]).tolist()
+        alpha_rows.append(alpha_tables[key])
+    records = [_SolvedWindow() for _ in range(n)]  # each agent's frames and stopping rule
     # Each agent's episode starts (its gymnasium generator's uniforms, as in the scalar
-    # reset) and the offsets of their observed states, drawn when the agent takes a slot.
+    # reset) and the flat offsets of their observed states, drawn when the agent takes a slot.
     starts: dict[int, np.ndarray] = {}
     start_offsets: dict[int, list[int]] = {}
     rngs: dict[int, np.random.Generator] = {}
-    queue = list(range(n - 1, -1, -1))  # pop() gives the seeds in order
+    queue = list(range(n - 1, -1, -1))  # pop() gives the agents in order
 
+    # Per slot: its agent's discretization, padded to the most comparisons of any config with
+    # edges no observation reaches (+inf) and weight 0.
+    width = max(1, max(g.cols.size for g in groups))
+    slot_cols = np.zeros((n_slots, width), dtype=np.intp)
+    slot_edges = np.full((n_slots, width), np.inf, dtype=np.float32)
+    slot_w = np.zeros((n_slots, width))
     env = _make_vec_env(n_slots)
     env.reset(seed=0)  # allocates the state arrays; every busy slot's start is then set
     inner = _inner(env)
     slot_agent = [n] * n_slots  # n: idle
-    base = np.full(n_slots, n * table_size, dtype=np.int64)  # flat offset of the slot's table
+    base = np.full(n_slots, scratch, dtype=np.int64)  # flat offset of the slot's table
     row = np.zeros(n_slots, dtype=np.int64)  # flat index of Q(S, 0) of the slot's state
     began = np.zeros(n_slots, dtype=np.int64)  # step at which the current episode began
     slot_alpha = np.zeros(n_slots)
     slot_eps = np.zeros(n_slots)
+    slot_gamma = np.zeros(n_slots)
     # Exploration uniforms: ring[i, t % B] holds slot i's A + 2 uniforms for step t. Every
     # B steps each busy slot draws the next B steps' worth from its agent's generator; an
     # agent that takes a slot in between draws what is left of the current B steps.
@@ -227,32 +329,46 @@ def train_batched(
         row[i] = base[i] + start_offsets[k][e]
         began[i] = when
         slot_alpha[i] = alpha_rows[k][e]
-        slot_eps[i] = eps_list[e]
+        slot_eps[i] = groups[agents[k].group].eps[e]
 
     def load(i: int, when: int) -> bool:
-        """Slot i takes the next seed of the queue (True), or idles on the scratch table."""
+        """Slot i takes the next agent of the queue (True), or idles on the scratch table."""
         if not queue:
             slot_agent[i] = n
-            base[i] = n * table_size
+            base[i] = scratch
             slot_alpha[i] = slot_eps[i] = 0.0
             return False
         k = queue.pop()
-        gen = seeding.np_random(seeds[k])[0]  # the scalar env's reset(seed=seeds[k])
-        starts[k] = gen.uniform(low=START_LOW, high=START_HIGH, size=(n_episodes, 4))
-        start_offsets[k] = disc._batch_states(starts[k].astype(np.float32), n_actions).tolist()
-        rngs[k] = agent_rng(seeds[k])
+        g = groups[agents[k].group]
+        seed = agents[k].seed
+        gen = seeding.np_random(seed)[0]  # the scalar env's reset(seed=seed)
+        starts[k] = gen.uniform(low=START_LOW, high=START_HIGH, size=(g.n_episodes, 4))
+        start_offsets[k] = g.disc._batch_states(starts[k].astype(np.float32), n_actions).tolist()
+        rngs[k] = agent_rng(seed)
         slot_agent[i] = k
-        base[i] = k * table_size
+        base[i] = offset[k]
+        slot_gamma[i] = g.gamma
+        m = g.cols.size
+        slot_cols[i, :m], slot_edges[i, :m], slot_w[i, :m] = g.cols, g.edges32, g.weights
+        slot_edges[i, m:], slot_w[i, m:] = np.inf, 0.0
         r = when % block
         if r:  # the rest of this block now; the whole next block at its start
             rngs[k].random(out=ring[i, r:])
         begin(i, k, when)
         return True
 
+    def finished(k: int) -> bool:
+        g = groups[agents[k].group]
+        rec = records[k]
+        return len(rec.frames) >= g.n_episodes or (g.stop and rec.solved)
+
     busy = sum(load(i, 0) for i in range(n_slots))
+    mirrored = np.array([groups[agents[k].group].mirror if k != n else False for k in slot_agent])
     columns: list[Any] = [None] * n_actions
     shifted = [flat_q[k:] for k in range(n_actions)]  # shifted[k][j] = flat_q[j + k]
     while busy:
+        if not queue and busy <= tail:
+            break  # the rest finish alone, below
         if t % block == 0:
             refill()
         u = ring[:, t % block].T  # u[j] = the j-th uniform of every slot
@@ -260,40 +376,48 @@ def train_batched(
             columns[k] = shifted[k][row]  # Q(S, k)
         action = _epsilon_greedy_kernel(columns, slot_eps, u)
         obs, reward, terminated, truncated, _ = env.step(action)
-        next_row = base + disc._batch_states(obs, n_actions)
+        hits = np.take_along_axis(obs, slot_cols, axis=1) >= slot_edges
+        next_row = base + np.einsum("ij,ij->i", hits, slot_w).astype(np.int64)
         # Bootstrap unless the pole fell or the cart left: truncation at 500 is not an end.
-        discount = np.where(terminated, 0.0, gamma)
+        discount = np.where(terminated, 0.0, slot_gamma)
         sa = row + action
         _q_update_kernel(
             flat_q, sa, next_row, n_actions, reward, discount=discount, alpha=slot_alpha
         )
-        if config.mirror:  # the reflected transition, equally valid (odd dynamics)
+        if mirror_sa is not None and mirrored.any():  # the reflected transition (odd dynamics)
+            m = mirrored if not mirrored.all() else slice(None)
             _q_update_kernel(
                 flat_q,
-                mirror_sa[sa],
-                mirror_row[next_row],
+                mirror_sa[sa[m]],
+                mirror_row[next_row[m]],
                 n_actions,
-                reward,
-                discount=discount,
-                alpha=slot_alpha,
+                reward[m],
+                discount=discount[m],
+                alpha=slot_alpha[m],
             )
         row = next_row
         t += 1
         ended = terminated | truncated
         if not ended.any():
             continue
+        changed = False
         for i in np.flatnonzero(ended).tolist():
             k = slot_agent[i]
             if k == n:
                 continue  # an idle slot: gymnasium's own autoreset takes it on
-            solved = records[k].add(t - int(began[i]))
+            records[k].add(t - int(began[i]))
             if progress is not None:
                 progress.update(1)
-            if len(records[k].frames) >= n_episodes or (config.stop_when_solved and solved):
+            if finished(k):
                 del starts[k], start_offsets[k], rngs[k]
                 busy -= not load(i, t)
+                changed = True
             else:
                 begin(i, k, t)
+        if changed:
+            mirrored = np.array(
+                [groups[agents[k].group].mirror if k != n else False for k in slot_agent]
+            )
         if not queue and busy and 8 * busy <= 7 * len(slot_agent) and len(slot_agent) > 1:
             # An eighth of the slots idle, nobody waiting: the busy ones move to a smaller env.
             keep = np.array([i for i, k in enumerate(slot_agent) if k != n])
@@ -307,13 +431,119 @@ def train_batched(
             env, inner = small, small_inner
             slot_agent = [slot_agent[i] for i in keep.tolist()]
             base, row, began = base[keep], row[keep], began[keep]
-            slot_alpha, slot_eps = slot_alpha[keep], slot_eps[keep]
+            slot_alpha, slot_eps, slot_gamma = slot_alpha[keep], slot_eps[keep], slot_gamma[keep]
+            slot_cols, slot_edges, slot_w = slot_cols[keep], slot_edges[keep], slot_w[keep]
+            mirrored = mirrored[keep]
             ring = ring[keep]
+    # The tail: each agent still training continues alone from where its slot stands.
+    lone = gym.make(ENV_ID).unwrapped if busy else None
+    cut = int(inner.max_episode_steps)  # the vector env's truncation, which the tail goes on
+    for i, k in enumerate(slot_agent):
+        if k == n:
+            continue
+        g = groups[agents[k].group]
+        r = t % block
+        left = ring[i, r:].tolist() if r else []  # its uniforms already drawn for this block
+        table = flat_q[offset[k] : offset[k + 1]].reshape(g.n_states, n_actions)
+        q_rows = table.tolist()
+        _finish_alone(
+            lone,
+            g,
+            q_rows,
+            records[k],
+            cut=cut,
+            state=inner.state[:, i].copy(),
+            s=int(row[i] - base[i]) // n_actions,
+            frames=t - int(began[i]),
+            uniforms=left[::-1],
+            rng=rngs[k],
+            alphas=alpha_rows[k],
+            starts=starts[k],
+            start_states=[o // n_actions for o in start_offsets[k]],
+            progress=progress,
+        )
+        table[:] = q_rows
+    if lone is not None:
+        lone.close()
     env.close()
     return [
-        TrainResult(seed, q[i].copy(), np.asarray(records[i].frames, dtype=np.int64))
-        for i, seed in enumerate(seeds)
+        TrainResult(
+            a.seed,
+            flat_q[offset[k] : offset[k + 1]].reshape(groups[a.group].n_states, n_actions).copy(),
+            np.asarray(records[k].frames, dtype=np.int64),
+        )
+        for k, a in enumerate(agents)
     ]
+
+
+def _finish_alone(
+    env: Any,
+    g: _Group,
+    table: list[list[float]],
+    record: _SolvedWindow,
+    *,
+    cut: int,
+    state: np.ndarray,
+    s: int,
+    frames: int,
+    uniforms: list[list[float]],
+    rng: np.random.Generator,
+    alphas: list[float],
+    starts: np.ndarray,
+    start_states: list[int],
+    progress: Any,
+) -> None:
+    """One agent's remaining training, alone, from the middle of an episode (the tail).
+
+    The scalar path of the batched trainer: gymnasium's own single ``CartPoleEnv`` (the class
+    the vector environment restates for arrays, the same float64 operations) set to the
+    agent's state, and the scalar transcriptions of the learning core
+    (:func:`~bellman.experiments.cartpole._scalar_epsilon_greedy`,
+    :func:`~bellman.experiments.cartpole._scalar_q_update`), so the agent goes on exactly as
+    in its slot; it draws its uniforms where the slot stopped (``uniforms`` = the rest of its
+    current block, reversed) and then from its generator. The vector environment's cut at
+    ``cut`` frames (CartPole-v1's 500, which ``TimeLimit`` makes in
+    :func:`~bellman.experiments.cartpole.train`) is counted here. ``train_batched`` with ``tail=0`` never takes this path
+    (``tests/test_q7_batched.py`` compares both with the scalar driver).
+    """
+    n_actions = len(table[0])
+    gamma, disc, mirror = g.gamma, g.disc, g.mirror_list
+    e = len(record.frames)
+    alpha, epsilon = alphas[e], g.eps[e]
+    env.state = state
+    env.steps_beyond_terminated = None
+    while True:
+        if not uniforms:
+            uniforms = rng.random((UNIFORM_BLOCK, n_actions + 2)).tolist()[::-1]
+        action = _scalar_epsilon_greedy(table[s], epsilon, uniforms.pop())
+        obs, reward, terminated, _, _ = env.step(action)
+        s2 = disc(obs)
+        frames += 1
+        discount = 0.0 if terminated else gamma
+        _scalar_q_update(table, s, action, reward, s2, discount=discount, alpha=alpha)
+        if mirror is not None:
+            _scalar_q_update(
+                table,
+                mirror[s],
+                n_actions - 1 - action,
+                reward,
+                mirror[s2],
+                discount=discount,
+                alpha=alpha,
+            )
+        s = s2
+        if not (terminated or frames >= cut):
+            continue
+        record.add(frames)
+        if progress is not None:
+            progress.update(1)
+        e = len(record.frames)
+        if e >= g.n_episodes or (g.stop and record.solved):
+            return
+        alpha, epsilon = alphas[e], g.eps[e]
+        env.state = starts[e].copy()
+        env.steps_beyond_terminated = None
+        s, frames = start_states[e], 0
 
 
 def initial_states(seeds: Sequence[int]) -> np.ndarray:
@@ -531,4 +761,5 @@ __all__ = [
     "run_batched",
     "sensitivity",
     "train_batched",
+    "train_many",
 ]
