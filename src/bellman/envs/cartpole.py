@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import bisect
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -201,8 +202,14 @@ class CartPoleDiscretizer:
             values = arr.tolist()
         if any(v != v for v in values):
             raise ValueError(f"obs must not contain NaN, got {values}")
-        # One observation: the count of edges at or below each value, by bisection in plain
-        # Python (the count the batch path takes by comparisons).
+        return self._state(values)
+
+    def _state(self, values: Sequence[float]) -> int:
+        """The state of one observation given as four floats, no checks.
+
+        The count of edges at or below each value, by bisection in plain Python (the count
+        the batch path takes by comparisons).
+        """
         state = 0
         for i, edges, stride in self._scalar_plan:  # type: ignore[attr-defined]
             state += bisect.bisect_right(edges, values[i]) * stride

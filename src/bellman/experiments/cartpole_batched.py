@@ -363,7 +363,16 @@ def _train_agents(
         return len(rec.frames) >= g.n_episodes or (g.stop and rec.solved)
 
     busy = sum(load(i, 0) for i in range(n_slots))
-    mirrored = np.array([groups[agents[k].group].mirror if k != n else False for k in slot_agent])
+
+    def mirror_mask() -> Any:
+        """The slots whose agents learn mirrored transitions (None: no slot; a slice: all)."""
+        m = np.array([groups[agents[k].group].mirror if k != n else False for k in slot_agent])
+        return slice(None) if m.all() else m if m.any() else None
+
+    pick = mirror_mask()
+    # flat_cols[i, j]: where, in the flattened (slots, 4) observations, slot i's j-th
+    # comparison reads its variable.
+    flat_cols = slot_cols + 4 * np.arange(n_slots)[:, None]
     columns: list[Any] = [None] * n_actions
     shifted = [flat_q[k:] for k in range(n_actions)]  # shifted[k][j] = flat_q[j + k]
     while busy:
@@ -376,7 +385,7 @@ def _train_agents(
             columns[k] = shifted[k][row]  # Q(S, k)
         action = _epsilon_greedy_kernel(columns, slot_eps, u)
         obs, reward, terminated, truncated, _ = env.step(action)
-        hits = np.take_along_axis(obs, slot_cols, axis=1) >= slot_edges
+        hits = obs.reshape(-1)[flat_cols] >= slot_edges
         next_row = base + np.einsum("ij,ij->i", hits, slot_w).astype(np.int64)
         # Bootstrap unless the pole fell or the cart left: truncation at 500 is not an end.
         discount = np.where(terminated, 0.0, slot_gamma)
@@ -384,8 +393,8 @@ def _train_agents(
         _q_update_kernel(
             flat_q, sa, next_row, n_actions, reward, discount=discount, alpha=slot_alpha
         )
-        if mirror_sa is not None and mirrored.any():  # the reflected transition (odd dynamics)
-            m = mirrored if not mirrored.all() else slice(None)
+        if pick is not None:  # the reflected transition, equally valid (odd dynamics)
+            m = pick
             _q_update_kernel(
                 flat_q,
                 mirror_sa[sa[m]],
@@ -415,9 +424,8 @@ def _train_agents(
             else:
                 begin(i, k, t)
         if changed:
-            mirrored = np.array(
-                [groups[agents[k].group].mirror if k != n else False for k in slot_agent]
-            )
+            pick = mirror_mask()
+            flat_cols = slot_cols + 4 * np.arange(len(slot_agent))[:, None]
         if not queue and busy and 8 * busy <= 7 * len(slot_agent) and len(slot_agent) > 1:
             # An eighth of the slots idle, nobody waiting: the busy ones move to a smaller env.
             keep = np.array([i for i, k in enumerate(slot_agent) if k != n])
@@ -433,7 +441,8 @@ def _train_agents(
             base, row, began = base[keep], row[keep], began[keep]
             slot_alpha, slot_eps, slot_gamma = slot_alpha[keep], slot_eps[keep], slot_gamma[keep]
             slot_cols, slot_edges, slot_w = slot_cols[keep], slot_edges[keep], slot_w[keep]
-            mirrored = mirrored[keep]
+            pick = mirror_mask()
+            flat_cols = slot_cols + 4 * np.arange(len(slot_agent))[:, None]
             ring = ring[keep]
     # The tail: each agent still training continues alone from where its slot stands.
     lone = gym.make(ENV_ID).unwrapped if busy else None
@@ -503,11 +512,13 @@ def _finish_alone(
     in its slot; it draws its uniforms where the slot stopped (``uniforms`` = the rest of its
     current block, reversed) and then from its generator. The vector environment's cut at
     ``cut`` frames (CartPole-v1's 500, which ``TimeLimit`` makes in
-    :func:`~bellman.experiments.cartpole.train`) is counted here. ``train_batched`` with ``tail=0`` never takes this path
-    (``tests/test_q7_batched.py`` compares both with the scalar driver).
+    :func:`~bellman.experiments.cartpole.train`) is counted here. ``train_batched`` with
+    ``tail=0`` never takes this path (``tests/test_q7_batched.py`` compares both with the
+    scalar driver).
     """
     n_actions = len(table[0])
-    gamma, disc, mirror = g.gamma, g.disc, g.mirror_list
+    gamma, mirror = g.gamma, g.mirror_list
+    state_of = g.disc._state  # the discretizer's own scalar path, without its input checks
     e = len(record.frames)
     alpha, epsilon = alphas[e], g.eps[e]
     env.state = state
@@ -517,7 +528,7 @@ def _finish_alone(
             uniforms = rng.random((UNIFORM_BLOCK, n_actions + 2)).tolist()[::-1]
         action = _scalar_epsilon_greedy(table[s], epsilon, uniforms.pop())
         obs, reward, terminated, _, _ = env.step(action)
-        s2 = disc(obs)
+        s2 = state_of(obs.tolist())
         frames += 1
         discount = 0.0 if terminated else gamma
         _scalar_q_update(table, s, action, reward, s2, discount=discount, alpha=alpha)
@@ -633,17 +644,30 @@ def _greedy_frames(
 
 def run_batched(config: CartPoleConfig, progress: bool = True) -> CartPoleResult:
     """Train (batched) and evaluate (batched) one agent per seed: ``run`` for all seeds at once."""
-    config = _check_config(config)
+    return run_many([_check_config(config)], progress=progress)[0]
+
+
+def run_many(configs: Sequence[CartPoleConfig], progress: bool = True) -> list[CartPoleResult]:
+    """:func:`run_batched` of every config, all trained as one batch (:func:`train_many`)."""
     progress = as_bool(progress, "progress")
-    disc = config.discretizer()
+    if isinstance(configs, CartPoleConfig | str | bytes) or not isinstance(configs, Sequence):
+        raise fail("configs", "a sequence of CartPoleConfig", configs)
+    configs = [_check_config(c, f"configs[{j}]") for j, c in enumerate(configs)]
+    names = ", ".join(dict.fromkeys(c.name for c in configs))
     with progress_bar(
-        total=len(config.seeds) * config.n_episodes,
-        desc=f"CartPole {config.name} (batched)",
+        total=sum(len(c.seeds) * c.n_episodes for c in configs),
+        desc=f"CartPole {names if len(names) < 40 else f'{len(configs)} setups'} (batched)",
         enabled=progress,
         leave=False,
     ) as bar:
-        trained = train_batched(config, progress=bar)
+        trained = train_many(configs, progress=bar)
+    return [_evaluated(c, t) for c, t in zip(configs, trained, strict=True)]
+
+
+def _evaluated(config: CartPoleConfig, trained: list[TrainResult]) -> CartPoleResult:
+    """The trained agents of ``config`` with their greedy evaluation and solve statistics."""
     if config.eval_episodes:
+        disc = config.discretizer()
         ev = evaluate_batched(np.stack([t.q for t in trained]), disc, config.eval_seeds())
     else:
         ev = np.zeros((len(trained), 0), dtype=np.int64)
@@ -659,32 +683,19 @@ def run_batched(config: CartPoleConfig, progress: bool = True) -> CartPoleResult
 COLUMN_SEED_STRIDE = 10_000
 
 
-def sensitivity(
+def sensitivity_configs(
     base: CartPoleConfig,
     bins_options: Sequence[tuple[int, int, int, int]],
     alpha_options: Sequence[Schedule],
     seeds: Sequence[int] = tuple(range(20)),
     n_episodes: int = 300,
-    progress: bool = True,
-) -> dict[str, Any]:
-    """Episodes-to-solve over a grid of bin counts (rows) and step-size schedules (columns).
+) -> list[list[CartPoleConfig]]:
+    """The cells of the sensitivity grid, ``[row][col]``: ``base`` with bins and alpha replaced.
 
-    Each cell is ``base`` with its ``bins`` and ``alpha`` replaced, trained with
-    ``stop_when_solved=True`` and a budget of ``n_episodes`` episodes per seed, without
-    evaluation. Bounds, gamma, epsilon, q_init and mirror are those of ``base``. The cells of
-    one row share one batch (agents may differ in their step size, see :func:`train_batched`),
-    so column ``j`` trains the seeds ``seeds + j * COLUMN_SEED_STRIDE``: as everywhere in the
-    batched trainer, a seed names a member of a batch rather than its own random stream.
-
-    Returns
-    -------
-    dict
-        Plain data for results.json: ``bins`` (rows), ``alpha`` (columns, ``to_dict()``),
-        ``alpha_formula`` (``describe()``), ``seeds``, ``n_episodes``, and per cell
-        ``[row][col]``: ``median_episodes`` (median episodes-to-solve over seeds, an unsolved
-        seed counting as +infinity, so ``None`` when half or more of the seeds are unsolved),
-        ``n_solved``, ``episodes_to_solve`` (per seed, ``None`` = not within budget) and
-        ``training_steps`` (environment steps the cell used).
+    Each cell trains with ``stop_when_solved=True`` and a budget of ``n_episodes`` episodes
+    per seed, without evaluation; bounds, gamma, epsilon, q_init and mirror are those of
+    ``base``. Column ``j`` trains the seeds ``seeds + j * COLUMN_SEED_STRIDE``, so that no two
+    cells of a row train the same seed (a seed names an agent's random streams).
     """
     base = _check_config(base, "base")
     if isinstance(bins_options, str | bytes) or not isinstance(bins_options, Sequence):
@@ -702,51 +713,55 @@ def sensitivity(
         raise fail("alpha_options", "a non-empty sequence of Schedule objects", alpha_options)
     seeds = as_int_sequence(seeds, "seeds", minimum=0, unique=True)
     n_episodes = as_int(n_episodes, "n_episodes", minimum=1)
-    progress = as_bool(progress, "progress")
-    n_seeds, n_cols = len(seeds), len(alpha_options)
-    # One batch per row: column j's agents get the seeds ``seeds + j * COLUMN_SEED_STRIDE``
-    # (a config's seeds must be distinct) and column j's step-size schedule.
-    batch_seeds = tuple(j * COLUMN_SEED_STRIDE + k for j in range(n_cols) for k in seeds)
-    batch_alphas = [a for a in alpha_options for _ in seeds]
+    return [
+        [
+            CartPoleConfig(
+                **{
+                    **_fields(base),
+                    "bins": bins,
+                    "alpha": alpha,
+                    "seeds": tuple(j * COLUMN_SEED_STRIDE + k for k in seeds),
+                    "n_episodes": n_episodes,
+                    "stop_when_solved": True,
+                    "eval_episodes": 0,
+                    "name": f"{base.name} bins={bins} alpha={j}",
+                }
+            )
+            for j, alpha in enumerate(alpha_options)
+        ]
+        for bins in bins_options
+    ]
+
+
+def sensitivity_summary(
+    cells: list[list[CartPoleConfig]], trained: list[list[Sequence[Any]]]
+) -> dict[str, Any]:
+    """Plain data for results.json from the trained cells (see :func:`sensitivity`).
+
+    ``trained[row][col]`` holds the cell's agents, anything with the training ``frames`` of
+    each (:class:`TrainResult` or :class:`SeedResult`).
+    """
+    first = cells[0][0]
+    seeds = list(first.seeds)  # column 0 trains the grid's seeds themselves
     median: list[list[float | None]] = []
     solved: list[list[int]] = []
     per_seed: list[list[list[int | None]]] = []
     used: list[list[int]] = []
-    with progress_bar(
-        total=len(bins_options),
-        desc="sensitivity",
-        enabled=progress,
-        leave=False,
-    ) as bar:
-        for bins in bins_options:
-            cfg = CartPoleConfig(
-                **{
-                    **_fields(base),
-                    "bins": bins,
-                    "seeds": batch_seeds,
-                    "n_episodes": n_episodes,
-                    "stop_when_solved": True,
-                    "eval_episodes": 0,
-                    "name": f"{base.name} bins={bins}",
-                }
-            )
-            trained = train_batched(cfg, alphas=batch_alphas)
-            median.append([]), solved.append([]), per_seed.append([]), used.append([])
-            for j in range(n_cols):
-                cell = trained[j * n_seeds : (j + 1) * n_seeds]
-                eps = [episodes_to_solve(t.frames) for t in cell]
-                median[-1].append(solve_quantile(eps, 0.5))
-                solved[-1].append(sum(e is not None for e in eps))
-                per_seed[-1].append(eps)
-                used[-1].append(int(sum(int(t.frames.sum()) for t in cell)))
-            bar.update(1)
+    for row in trained:
+        median.append([]), solved.append([]), per_seed.append([]), used.append([])
+        for cell in row:
+            eps = [episodes_to_solve(t.frames) for t in cell]
+            median[-1].append(solve_quantile(eps, 0.5))
+            solved[-1].append(sum(e is not None for e in eps))
+            per_seed[-1].append(eps)
+            used[-1].append(int(sum(int(t.frames.sum()) for t in cell)))
     return {
-        "bins": [list(b) for b in bins_options],
-        "alpha": [a.to_dict() for a in alpha_options],
-        "alpha_formula": [a.describe() for a in alpha_options],
-        "seeds": list(seeds),
+        "bins": [list(r[0].bins) for r in cells],
+        "alpha": [c.alpha.to_dict() for c in cells[0]],
+        "alpha_formula": [c.alpha.describe() for c in cells[0]],
+        "seeds": seeds,
         "column_seed_stride": COLUMN_SEED_STRIDE,
-        "n_episodes": n_episodes,
+        "n_episodes": first.n_episodes,
         "median_episodes": median,
         "n_solved": solved,
         "episodes_to_solve": per_seed,
@@ -754,12 +769,56 @@ def sensitivity(
     }
 
 
+def sensitivity(
+    base: CartPoleConfig,
+    bins_options: Sequence[tuple[int, int, int, int]],
+    alpha_options: Sequence[Schedule],
+    seeds: Sequence[int] = tuple(range(20)),
+    n_episodes: int = 300,
+    progress: bool = True,
+) -> dict[str, Any]:
+    """Episodes-to-solve over a grid of bin counts (rows) and step-size schedules (columns).
+
+    The cells are :func:`sensitivity_configs`, all trained as one batch.
+
+    Returns
+    -------
+    dict
+        Plain data for results.json: ``bins`` (rows), ``alpha`` (columns, ``to_dict()``),
+        ``alpha_formula`` (``describe()``), ``seeds``, ``n_episodes``, and per cell
+        ``[row][col]``: ``median_episodes`` (median episodes-to-solve over seeds, an unsolved
+        seed counting as +infinity, so ``None`` when half or more of the seeds are unsolved),
+        ``n_solved``, ``episodes_to_solve`` (per seed, ``None`` = not within budget) and
+        ``training_steps`` (environment steps the cell used).
+    """
+    cells = sensitivity_configs(base, bins_options, alpha_options, seeds, n_episodes)
+    progress = as_bool(progress, "progress")
+    flat = [c for row in cells for c in row]
+    with progress_bar(
+        total=sum(len(c.seeds) * c.n_episodes for c in flat),
+        desc="sensitivity",
+        enabled=progress,
+        leave=False,
+    ) as bar:
+        out = train_many(flat, progress=bar)
+    return sensitivity_summary(cells, _rows(cells, out))
+
+
+def _rows(cells: list[list[Any]], flat: list[Any]) -> list[list[Any]]:
+    """``flat`` (one entry per cell, row by row) in the shape of ``cells``."""
+    it = iter(flat)
+    return [[next(it) for _ in row] for row in cells]
+
+
 __all__ = [
     "MAX_SLOTS",
     "evaluate_batched",
     "initial_states",
     "run_batched",
+    "run_many",
     "sensitivity",
+    "sensitivity_configs",
+    "sensitivity_summary",
     "train_batched",
     "train_many",
 ]

@@ -66,7 +66,12 @@ from bellman.experiments.cartpole import (
     ours_config,
     solve_quantile,
 )
-from bellman.experiments.cartpole_batched import run_batched, sensitivity
+from bellman.experiments.cartpole_batched import (
+    run_batched,
+    run_many,
+    sensitivity_configs,
+    sensitivity_summary,
+)
 from bellman.learning.schedules import Constant, LinearDecay, LogarithmicDecay, Schedule
 from bellman.validation import as_int, as_int_sequence
 
@@ -544,36 +549,46 @@ def _sensitivity_stats(sens: dict[str, Any]) -> dict[str, Any]:
 
 
 def run(study: CartPoleStudy, progress: bool = True) -> StudyResult:
-    """Run every part of the study (batched trainer, but the single-environment cross-check)."""
-    path = [
-        (key, what, run_batched(cfg, progress=progress)) for key, what, cfg in path_configs(study)
-    ]
-    ours = run_batched(study_ours(study), progress=progress)
-    ours_no_mirror = run_batched(
-        study_ours(study, mirror=False, name="ours without the mirror"), progress=progress
-    )
-    scalar = cartpole.run(
-        study_ours(study, seeds=study.scalar_seeds, name="ours, scalar driver"), progress=progress
-    )
+    """Run every part of the study: the batched runs as one batch, then the scalar cross-check.
+
+    The path, our setup and its no-mirror twin, the public setups and every cell of both
+    sensitivity grids are trained together by :func:`~bellman.experiments.cartpole_batched.
+    run_many` (each agent is its scalar run whatever its batch, so this only saves time: a
+    sub-environment freed by any finished agent takes the next waiting one).
+    """
+    path = path_configs(study)
+    ours = study_ours(study)
+    ours_no_mirror = study_ours(study, mirror=False, name="ours without the mirror")
     public = {
-        key: run_batched(
-            make(n_episodes=study.public_budget, stop_when_solved=True, **study.common()),
-            progress=progress,
-        )
+        key: make(n_episodes=study.public_budget, stop_when_solved=True, **study.common())
         for key, make in (("chan", chan_config), ("mutsch", mutsch_config))
     }
-    sens = {
-        key: sensitivity(
+    grids = {
+        key: sensitivity_configs(
             study_ours(study, mirror=mirror, name=f"ours, mirror={mirror}"),
             study.sensitivity_bins,
             study.sensitivity_alpha,
             seeds=study.sensitivity_seeds,
             n_episodes=study.sensitivity_budget,
-            progress=progress,
         )
         for key, mirror in (("mirror", True), ("no_mirror", False))
     }
-    return StudyResult(study, path[0][2], ours, ours_no_mirror, scalar, path, public, sens)
+    cells = [c for grid in grids.values() for row in grid for c in row]
+    configs = [cfg for _, _, cfg in path] + [ours, ours_no_mirror, *public.values(), *cells]
+    done = iter(run_many(configs, progress=progress))
+    path_res = [(key, what, next(done)) for key, what, _ in path]
+    ours_res, no_mirror_res = next(done), next(done)
+    public_res = {key: next(done) for key in public}
+    sens = {
+        key: sensitivity_summary(grid, [[next(done).seeds for _ in row] for row in grid])
+        for key, grid in grids.items()
+    }
+    scalar = cartpole.run(
+        study_ours(study, seeds=study.scalar_seeds, name="ours, scalar driver"), progress=progress
+    )
+    return StudyResult(
+        study, path_res[0][2], ours_res, no_mirror_res, scalar, path_res, public_res, sens
+    )
 
 
 __all__ = [
