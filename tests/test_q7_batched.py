@@ -357,3 +357,21 @@ def test_per_agent_step_sizes_in_one_batch():
         cb.train_batched(cfg, alphas=[Constant(0.5)])
     with pytest.raises(ValueError, match="one Schedule per seed"):
         cb.train_batched(cfg, alphas=[0.5, 0.5, 0.5, 0.5])
+
+
+def test_seeds_dealt_out_to_processes_give_the_same_runs():
+    # run_many with two processes deals each config's seeds out (seed i to process i % 2, so
+    # a 3-seed config is split 2 + 1); the results, evaluation included, are the bits of one
+    # process training everything.
+    configs = [
+        cp.CartPoleConfig(**{**cp._fields(c), "eval_episodes": 3, "n_episodes": 8})
+        for c in CONFIGS.values()
+    ]
+    one = cb.run_many(configs, progress=False)
+    two = cb.run_many(configs, progress=False, workers=2)
+    for a, b in zip(one, two, strict=True):
+        assert [s.seed for s in a.seeds] == [s.seed for s in b.seeds]
+        for x, y in zip(a.seeds, b.seeds, strict=True):
+            assert_array_equal(x.q, y.q)
+            assert_array_equal(x.frames, y.frames)
+            assert_array_equal(x.eval_frames, y.eval_frames)

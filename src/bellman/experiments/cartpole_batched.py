@@ -37,14 +37,20 @@ lowest index. All agents times all evaluation episodes run as one batch.
 
 from __future__ import annotations
 
+import os
+import pickle
+import subprocess
+import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 from gymnasium.utils import seeding
 
+import bellman
 from bellman.envs.cartpole import CartPoleDiscretizer
 from bellman.experiments.cartpole import (
     ENV_ID,
@@ -647,21 +653,97 @@ def run_batched(config: CartPoleConfig, progress: bool = True) -> CartPoleResult
     return run_many([_check_config(config)], progress=progress)[0]
 
 
-def run_many(configs: Sequence[CartPoleConfig], progress: bool = True) -> list[CartPoleResult]:
-    """:func:`run_batched` of every config, all trained as one batch (:func:`train_many`)."""
+def run_many(
+    configs: Sequence[CartPoleConfig], progress: bool = True, workers: int = 1
+) -> list[CartPoleResult]:
+    """:func:`run_batched` of every config, all trained as one batch (:func:`train_many`).
+
+    ``workers`` > 1 splits every config's seeds among that many processes (seed ``i`` of a
+    config to process ``i % workers``), each training its share as one batch; an agent's
+    learning does not depend on its batch, so the results are the same bits for any
+    ``workers``. The progress bar then advances once per finished process.
+    """
     progress = as_bool(progress, "progress")
+    workers = as_int(workers, "workers", minimum=1)
     if isinstance(configs, CartPoleConfig | str | bytes) or not isinstance(configs, Sequence):
         raise fail("configs", "a sequence of CartPoleConfig", configs)
     configs = [_check_config(c, f"configs[{j}]") for j, c in enumerate(configs)]
     names = ", ".join(dict.fromkeys(c.name for c in configs))
     with progress_bar(
-        total=sum(len(c.seeds) * c.n_episodes for c in configs),
+        total=sum(len(c.seeds) * c.n_episodes for c in configs) if workers == 1 else workers,
         desc=f"CartPole {names if len(names) < 40 else f'{len(configs)} setups'} (batched)",
         enabled=progress,
         leave=False,
     ) as bar:
-        trained = train_many(configs, progress=bar)
+        if workers == 1:
+            trained = train_many(configs, progress=bar)
+        else:
+            trained = _train_in_processes(configs, workers, bar)
     return [_evaluated(c, t) for c, t in zip(configs, trained, strict=True)]
+
+
+def _serve_share() -> None:
+    """A worker process of :func:`_train_in_processes`: configs in on stdin, results out."""
+    configs = pickle.load(sys.stdin.buffer)
+    pickle.dump(train_many(configs), sys.stdout.buffer, protocol=pickle.HIGHEST_PROTOCOL)
+    sys.stdout.buffer.flush()
+
+
+def _train_in_processes(
+    configs: list[CartPoleConfig], workers: int, bar: Any
+) -> list[list[TrainResult]]:
+    """:func:`train_many` of ``configs``, the seeds of each dealt out to ``workers`` processes.
+
+    Each process is a fresh interpreter importing this very package (not ``multiprocessing``,
+    whose spawned children re-run the caller's ``__main__`` script, and whose forked ones
+    copy a Jupyter kernel's threads unsafely); configs go in and results come back pickled.
+    """
+    shares: list[list[CartPoleConfig]] = [[] for _ in range(workers)]
+    where: list[list[int]] = [[] for _ in range(workers)]  # the config of each share entry
+    for c_index, c in enumerate(configs):
+        for w in range(workers):
+            seeds = c.seeds[w::workers]
+            if seeds:
+                where[w].append(c_index)
+                shares[w].append(CartPoleConfig(**{**_fields(c), "seeds": seeds}))
+    package_root = str(Path(bellman.__file__).resolve().parents[1])
+    env = {
+        **os.environ,
+        "PYTHONPATH": os.pathsep.join([package_root, os.environ.get("PYTHONPATH", "")]),
+    }
+    code = "from bellman.experiments.cartpole_batched import _serve_share; _serve_share()"
+    procs = []
+    for share in shares:
+        if not share:
+            procs.append(None)
+            continue
+        proc = subprocess.Popen(
+            [sys.executable, "-c", code], stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env
+        )
+        pickle.dump(share, proc.stdin, protocol=pickle.HIGHEST_PROTOCOL)
+        proc.stdin.close()
+        procs.append(proc)
+    out: list[list[Any]] = [[None] * len(c.seeds) for c in configs]
+    try:
+        for w, proc in enumerate(procs):
+            if proc is None:
+                continue
+            data = proc.stdout.read()
+            if proc.wait() != 0:
+                raise RuntimeError(
+                    f"a CartPole training process ({w + 1} of {workers}) failed with exit code "
+                    f"{proc.returncode}; its error is printed above"
+                )
+            for c_index, trained in zip(where[w], pickle.loads(data), strict=True):
+                out[c_index][w::workers] = trained
+            if bar is not None:
+                bar.update(1)
+    finally:
+        for proc in procs:
+            if proc is not None and proc.poll() is None:
+                proc.kill()
+                proc.wait()
+    return out
 
 
 def _evaluated(config: CartPoleConfig, trained: list[TrainResult]) -> CartPoleResult:

@@ -50,6 +50,7 @@ this study.
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -548,14 +549,21 @@ def _sensitivity_stats(sens: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def run(study: CartPoleStudy, progress: bool = True) -> StudyResult:
+#: Processes the study's batched runs are dealt out to: two where the machine has them.
+WORKERS = min(2, os.cpu_count() or 1)
+
+
+def run(study: CartPoleStudy, progress: bool = True, workers: int | None = None) -> StudyResult:
     """Run every part of the study: the batched runs as one batch, then the scalar cross-check.
 
     The path, our setup and its no-mirror twin, the public setups and every cell of both
     sensitivity grids are trained together by :func:`~bellman.experiments.cartpole_batched.
-    run_many` (each agent is its scalar run whatever its batch, so this only saves time: a
-    sub-environment freed by any finished agent takes the next waiting one).
+    run_many`, their seeds dealt out to ``workers`` processes (default :data:`WORKERS`). Each
+    agent is its scalar run whatever its batch or process, so this only saves time: a
+    sub-environment freed by any finished agent takes the next waiting one, and the results
+    are the same bits for any ``workers``.
     """
+    workers = WORKERS if workers is None else as_int(workers, "workers", minimum=1)
     path = path_configs(study)
     ours = study_ours(study)
     ours_no_mirror = study_ours(study, mirror=False, name="ours without the mirror")
@@ -575,7 +583,7 @@ def run(study: CartPoleStudy, progress: bool = True) -> StudyResult:
     }
     cells = [c for grid in grids.values() for row in grid for c in row]
     configs = [cfg for _, _, cfg in path] + [ours, ours_no_mirror, *public.values(), *cells]
-    done = iter(run_many(configs, progress=progress))
+    done = iter(run_many(configs, progress=progress, workers=workers))
     path_res = [(key, what, next(done)) for key, what, _ in path]
     ours_res, no_mirror_res = next(done), next(done)
     public_res = {key: next(done) for key in public}
