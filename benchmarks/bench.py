@@ -62,6 +62,8 @@ class Ratio:
     goal: float | None
     at_most: bool = False
     meaning: str = ""
+    unit: str = "x"
+    """How the value prints: ``"x"`` for a ratio, ``"s"`` for seconds."""
 
     @property
     def met(self) -> bool | None:
@@ -84,6 +86,7 @@ class Ratio:
             "goal": self.goal_text,
             "met": self.met,
             "meaning": self.meaning,
+            "unit": self.unit,
         }
 
 
@@ -398,12 +401,23 @@ def _cartpole_sizes(quick: bool) -> tuple[int, int, int]:
     return (100, 400, 15) if quick else (BENCH_SLOTS, BENCH_SEEDS, BENCH_EPISODES)
 
 
-def _sub_env_steps(cfg: Any, slots: int) -> tuple[int, int, list[Any]]:
-    """Vector steps and sub-environment steps of one batched run (counted, not timed)."""
+def _sub_env_steps(cfg: Any, slots: int) -> tuple[int, int, int, list[Any]]:
+    """Counts of one batched run (not timed): vector steps, sub-environment steps, tail frames.
+
+    Tail frames: those its last agents learned alone on the scalar path.
+    """
     import bellman.experiments.cartpole_batched as cb
 
-    counts = {"vector": 0, "sub": 0}
+    counts = {"vector": 0, "sub": 0, "tail": 0}
     make = cb._make_vec_env
+    finish = cb._finish_alone
+
+    def counting_finish(*args: Any, **kw: Any) -> Any:
+        record = args[3]
+        before = sum(record.frames) + kw["frames"]  # the episode so far was vector steps
+        out = finish(*args, **kw)
+        counts["tail"] += sum(record.frames) - before
+        return out
 
     def counting(num_envs: int) -> Any:
         env = make(num_envs)
@@ -418,11 +432,13 @@ def _sub_env_steps(cfg: Any, slots: int) -> tuple[int, int, list[Any]]:
         return env
 
     cb._make_vec_env = counting
+    cb._finish_alone = counting_finish
     try:
         trained = cb.train_batched(cfg, slots=slots)
     finally:
         cb._make_vec_env = make
-    return counts["vector"], counts["sub"], trained
+        cb._finish_alone = finish
+    return counts["vector"], counts["sub"], counts["tail"], trained
 
 
 @benchmark("batched_over_scalar")
@@ -495,7 +511,8 @@ def bench_batched_over_raw_vec(quick: bool) -> BenchResult:
     trainer (so any idle sub-environment of the trainer counts against it);
     ``raw_over_batched_per_step`` compares the time per sub-environment step, the trainer's
     overhead alone. ``utilization`` is the share of the trainer's sub-environment steps that
-    are learned from (counted in an untimed run).
+    are learned from, and ``tail_frames`` the frames its last agents learned alone on the
+    scalar path (both counted in an untimed run).
     """
     import gymnasium as gym
 
@@ -503,7 +520,7 @@ def bench_batched_over_raw_vec(quick: bool) -> BenchResult:
 
     slots, n_seeds, n_episodes = _cartpole_sizes(quick)
     cfg = _cartpole_bench_config(n_seeds, n_episodes)
-    vector_steps, sub_steps, trained = _sub_env_steps(cfg, slots)
+    vector_steps, sub_steps, tail_frames, trained = _sub_env_steps(cfg, slots)
     n_frames = sum(int(t.frames.sum()) for t in trained)
     n_raw = n_frames // slots
 
@@ -530,7 +547,8 @@ def bench_batched_over_raw_vec(quick: bool) -> BenchResult:
         "batched_vector_steps": vector_steps,
         "batched_sub_env_steps": sub_steps,
         "batched_frames": n_frames,
-        "utilization": n_frames / sub_steps,
+        "tail_frames": tail_frames,
+        "utilization": (n_frames - tail_frames) / sub_steps,
         "raw_vector_steps": n_raw,
         "batched_seconds": tb,
         "raw_seconds": tr,
@@ -550,6 +568,47 @@ def bench_batched_over_raw_vec(quick: bool) -> BenchResult:
         (tb / sub_steps) / (tr / (n_raw * slots)),
         None,
         meaning="reference: time per sub-environment step, batched trainer / raw random stepping",
+    )
+    return res
+
+
+@benchmark("q7_study")
+def bench_q7_study(quick: bool) -> BenchResult:
+    """The whole Q7 CartPole study (what the Q7 notebook runs), in one process and in two.
+
+    ``cartpole_study.run(CartPoleStudy())``: every batched run as one batch, dealt out to
+    ``workers`` processes, then the scalar cross-check; timed once each, in turn (a run takes
+    about a minute). ``two_processes_seconds`` is the figure the Q7 notebook's 60 s goal is
+    about (the notebook adds the chain, the figures and its kernel's start). ``--quick``
+    runs a study of 4 seeds instead.
+    """
+    from bellman.experiments import cartpole_study as cs
+
+    study = cs.CartPoleStudy(seeds=(0, 1, 2, 3)) if quick else cs.CartPoleStudy()
+    times = interleaved(
+        {
+            "one": lambda: cs.run(study, progress=False, workers=1),
+            "two": lambda: cs.run(study, progress=False, workers=2),
+        },
+        repeats=1,
+        warmup=0,
+    )
+    one, two = median(times["one"]), median(times["two"])
+    res = BenchResult()
+    res.measurements["q7_study"] = {
+        "seeds": len(study.seeds),
+        "one_process_seconds": one,
+        "two_processes_seconds": two,
+    }
+    res.ratios["q7_study_two_processes_seconds"] = Ratio(
+        two,
+        60.0,
+        at_most=True,
+        meaning="seconds of the Q7 study in two processes (the Q7 notebook's goal is 60 s)",
+        unit="s",
+    )
+    res.ratios["q7_study_one_over_two_processes"] = Ratio(
+        one / two, None, meaning="reference: the study's time in one process / in two"
     )
     return res
 
@@ -588,7 +647,7 @@ def _table(results: dict[str, BenchResult]) -> str:
     for res in results.values():
         for name, r in res.ratios.items():
             met = {None: "-", True: "yes", False: "NO"}[r.met]
-            lines.append(f"{name:<44} {r.value:>8.2f}x  {r.goal_text:>8}  {met}")
+            lines.append(f"{name:<44} {r.value:>8.2f}{r.unit:<2} {r.goal_text:>8}  {met}")
     for name, res in results.items():
         for note in res.notes:
             lines.append(f"[{name}] {note}")
