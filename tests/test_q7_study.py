@@ -117,3 +117,5 @@ def test_study_refuses_bad_input_by_name():
         cs.CartPoleStudy(path_budget=0)
     with pytest.raises(ValueError, match="seeds"):
         cs.CartPoleStudy(seeds=(1, 1))
+    with pytest.raises(ValueError, match="workers"):
+        cs.run(STUDY, progress=False, workers=0)
