@@ -572,43 +572,51 @@ def bench_batched_over_raw_vec(quick: bool) -> BenchResult:
     return res
 
 
-@benchmark("q7_study")
-def bench_q7_study(quick: bool) -> BenchResult:
-    """The whole Q7 CartPole study (what the Q7 notebook runs), in one process and in two.
+@benchmark("q7_notebook_and_report")
+def bench_q7_notebook_and_report(quick: bool) -> BenchResult:
+    """Seconds of the Q7 notebook alone and of ``make report`` from a built venv, no build/.
 
-    ``cartpole_study.run(CartPoleStudy())``: every batched run as one batch, dealt out to
-    ``workers`` processes, then the scalar cross-check; timed once each, in turn (a run takes
-    about a minute). ``two_processes_seconds`` is the figure the Q7 notebook's 60 s goal is
-    about (the notebook adds the chain, the figures and its kernel's start). ``--quick``
-    runs a study of 4 seeds instead.
+    In a fresh clone of HEAD (in a temporary folder; its venv built first, untimed, from the
+    lock): ``make build/notebooks/q7_q_learning.ipynb`` (the Q7 notebook executed as
+    ``make report`` executes it), then ``build/`` removed and ``make report`` (every notebook,
+    ``JOBS`` at a time, results.json, the LaTeX run). Goals: 60 s and 120 s. Uncommitted
+    changes are not in the clone. ``--quick`` and a machine without ``latexmk`` skip it.
     """
-    from bellman.experiments import cartpole_study as cs
+    import shutil
+    import subprocess
+    import tempfile
 
-    study = cs.CartPoleStudy(seeds=(0, 1, 2, 3)) if quick else cs.CartPoleStudy()
-    times = interleaved(
-        {
-            "one": lambda: cs.run(study, progress=False, workers=1),
-            "two": lambda: cs.run(study, progress=False, workers=2),
-        },
-        repeats=1,
-        warmup=0,
-    )
-    one, two = median(times["one"]), median(times["two"])
     res = BenchResult()
-    res.measurements["q7_study"] = {
-        "seeds": len(study.seeds),
-        "one_process_seconds": one,
-        "two_processes_seconds": two,
+    if quick or shutil.which("latexmk") is None:
+        res.notes.append("skipped: --quick" if quick else "skipped: latexmk is not installed")
+        return res
+    with tempfile.TemporaryDirectory(prefix="bellman-bench-") as tmp:
+        clone = f"{tmp}/clone"
+        subprocess.run(["git", "clone", "--quiet", str(paths.ROOT), clone], check=True)
+
+        def make(*targets: str) -> float:
+            start = time.perf_counter()
+            subprocess.run(
+                ["make", "-C", clone, *targets],
+                check=True,
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+            )
+            return time.perf_counter() - start
+
+        make("venv")
+        q7 = make("build/notebooks/q7_q_learning.ipynb")
+        shutil.rmtree(f"{clone}/build")
+        report = make("report")
+    res.measurements["q7_notebook_and_report"] = {
+        "q7_notebook_seconds": q7,
+        "report_seconds": report,
     }
-    res.ratios["q7_study_two_processes_seconds"] = Ratio(
-        two,
-        60.0,
-        at_most=True,
-        meaning="seconds of the Q7 study in two processes (the Q7 notebook's goal is 60 s)",
-        unit="s",
+    res.ratios["q7_notebook_seconds"] = Ratio(
+        q7, 60.0, at_most=True, meaning="the Q7 notebook executed alone", unit="s"
     )
-    res.ratios["q7_study_one_over_two_processes"] = Ratio(
-        one / two, None, meaning="reference: the study's time in one process / in two"
+    res.ratios["report_seconds"] = Ratio(
+        report, 120.0, at_most=True, meaning="make report from a built venv, no build/", unit="s"
     )
     return res
 
