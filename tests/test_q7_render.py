@@ -99,7 +99,21 @@ def _fixture(**tweak):
         "training_steps": [[1], [1]],
     }
     sens = {"mirror": grid, "no_mirror": grid}
-    res = cs.StudyResult(STUDY, path[0][2], ours, no_mirror, scalar, path, public, sens)
+    # The assignment's setup on seeds 0, 1, 2: seeds 0 and 1 are the path's first row (as
+    # run() takes them from this run); seed 2 solves at episode 100 and meets the bar.
+    first_frames, first_evals = tweak.get("assignment", PATH_DATA["assignment"])
+    extra_frames, extra_evals = tweak.get("assignment_wide_extra", (SOLVES_AT_100, [500, 500]))
+    wide_cfg = cs.assignment_config(STUDY, seeds=(0, 1, 2))
+    wide = _result(
+        wide_cfg,
+        *tweak.get(
+            "assignment_wide",
+            ((*first_frames, extra_frames), (*first_evals, extra_evals)),
+        ),
+    )
+    res = cs.StudyResult(
+        STUDY, path[0][2], ours, no_mirror, scalar, path, public, sens, assignment_wide=wide
+    )
     return {"cartpole": json.loads(dumps_json(res.to_dict()))}
 
 
@@ -110,6 +124,17 @@ def _macros(tex: str) -> dict[str, str]:
 @pytest.fixture(scope="module")
 def rendered():
     return q7_cartpole.render(_fixture())
+
+
+def test_assignment_on_the_wide_seeds_by_hand(rendered):
+    m = _macros(rendered["q7_cartpole_macros.tex"])
+    assert m["QSevenAsgWideSeeds"] == "3"
+    assert (m["QSevenAsgWideSeedFirst"], m["QSevenAsgWideSeedLast"]) == ("0", "2")
+    assert "policy of $2$ of the $3$ seeds" in m["QSevenAsgWideVerdict"]  # seed 1: 150
+    assert m["QSevenAsgWideEvalMin"] == "150"
+    assert m["QSevenAsgWideSolved"] == "1"  # seed 2 only (seeds 0 and 1 never reach 475)
+    assert "($1$)" in m["QSevenAsgWideFailing"]
+    assert "none of them met" in m["QSevenAsgWideFailing"]  # seed 1 never solved
 
 
 def test_assignment_macros_by_hand(rendered):

@@ -41,6 +41,22 @@ WORDED = {
         "QSevenAsgFailing",
         _row("assignment", frames=([50, 250, 150, 300, 210], SOLVES_AT_100)),
     ),
+    # on seeds 0, 1, 2: seed 1 fails -> seed 1's shortest evaluation raised to 250: all meet
+    "QSevenAsgWideVerdict": (
+        "QSevenAsgWideVerdict",
+        _row("assignment", evals=([220, 500], [500, 250])),
+    ),
+    # failing seeds [1] -> none
+    "QSevenAsgWideFailing": (
+        "QSevenAsgWideFailing",
+        _row("assignment", evals=([220, 500], [500, 250])),
+    ),
+    # failing [1], never solved -> seed 2 (solved at 100) falls to 150 too: failing [1, 2],
+    # one of them solved
+    "QSevenAsgWideFailingUnsolved": (
+        "QSevenAsgWideFailing",
+        {"assignment_wide_extra": (SOLVES_AT_100, [500, 150])},
+    ),
     # both unsolved -> no_epsilon solves at 100 after the unsolved assignment's setup
     "QSevenPathNoEpsilonSolveBeyond": (
         "QSevenPathNoEpsilonSolveChange",
@@ -186,10 +202,29 @@ def test_required_chain_claim_refuses_when_false(name):
         q7.render({"chain": REQUIRED[name]})
 
 
+# q7_cartpole's required claims -> an input that makes each false.
+REQUIRED_CARTPOLE = {
+    # the wide run's seed 0 evaluated differently from the path's first row's seed 0
+    "assignment_wide_holds_the_study_seeds": {
+        "assignment_wide": (
+            (PATH_DATA["assignment"][0][0], PATH_DATA["assignment"][0][1], SOLVES_AT_100),
+            ([500, 500], PATH_DATA["assignment"][1][1], [500, 500]),
+        )
+    },
+}
+
+
+@pytest.mark.parametrize("name", sorted(REQUIRED_CARTPOLE))
+def test_required_cartpole_claim_refuses_when_false(name):
+    with pytest.raises(ClaimError, match=f"q7_cartpole:{name} "):
+        _render(**REQUIRED_CARTPOLE[name])
+
+
 def test_every_claim_has_a_flip_case(base):
     claims, _ = base
-    assert set(claims) == set(WORDED)
-    assert {d["kind"] for d in claims.values()} == {"choose"}
+    worded = {k: d for k, d in claims.items() if d["kind"] == "choose"}
+    assert set(worded) == set(WORDED)
+    assert set(claims) - set(worded) == set(REQUIRED_CARTPOLE)
     record = json.loads(q7.render({"chain": CHAIN_OK})["claims_q7.json"])
     assert {d["name"] for d in record["claims"]} == set(REQUIRED)
     assert {d["kind"] for d in record["claims"]} == {"require"}

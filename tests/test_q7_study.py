@@ -119,3 +119,43 @@ def test_study_refuses_bad_input_by_name():
         cs.CartPoleStudy(seeds=(1, 1))
     with pytest.raises(ValueError, match="workers"):
         cs.run(STUDY, progress=False, workers=0)
+
+
+def test_a_tiny_study_runs_end_to_end_and_the_wide_run_holds_the_path_agents():
+    # The whole study at toy budgets: the path's first row is the study's seeds of the
+    # assignment's setup on the wide seeds, the very same agents; the assignment's setup
+    # trained on its own for those seeds gives the same bits.
+    from numpy.testing import assert_array_equal
+
+    from bellman.experiments.cartpole_batched import run_batched
+
+    tiny = cs.CartPoleStudy(
+        seeds=(0, 1),
+        scalar_seeds=(0,),
+        eval_episodes=2,
+        path_budget=3,
+        ours_episodes=3,
+        public_budget=3,
+        sensitivity_seeds=(0,),
+        sensitivity_budget=2,
+        assignment_wide_seeds=(0, 1, 2),
+    )
+    res = cs.run(tiny, progress=False, workers=1)
+    assert [s.seed for s in res.assignment_wide.seeds] == [0, 1, 2]
+    assert res.path[0][2] is res.assignment
+    alone = run_batched(cs.assignment_config(tiny), progress=False)
+    wide_first = res.assignment_wide.seeds[:2]
+    for mine, wide, own in zip(res.assignment.seeds, wide_first, alone.seeds, strict=True):
+        for x in (wide, own):
+            assert_array_equal(mine.q, x.q)
+            assert_array_equal(mine.frames, x.frames)
+            assert_array_equal(mine.eval_frames, x.eval_frames)
+    d = res.to_dict()
+    assert d["assignment_setup_wide"]["seeds"] == [0, 1, 2]
+    assert "frames_per_episode" not in d["assignment_setup_wide"]
+    assert d["study"]["assignment_wide_seeds"] == [0, 1, 2]
+
+
+def test_the_wide_seeds_must_include_the_study_seeds():
+    with pytest.raises(ValueError, match="assignment_wide_seeds"):
+        cs.CartPoleStudy(seeds=(0, 1, 2), assignment_wide_seeds=(0, 1))

@@ -206,13 +206,23 @@ class CartPoleStudy:
     """Seeds per cell of the sensitivity grid."""
     sensitivity_budget: int = 150
     """Most training episodes per seed in a sensitivity cell (each stops when solved)."""
+    assignment_wide_seeds: tuple[int, ...] = tuple(range(100))
+    """Seeds the assignment's setup is also judged on, its bar checked beyond the study's
+    seeds: they include ``seeds``, whose agents are the very ones of the path's first row
+    (an agent is its seed's run, whatever else trains beside it)."""
     tuning_seeds: tuple[int, ...] = tuple(range(1000, 1020))
     """Training seeds :func:`search_assignment` chose the assignment's setup on."""
     tuning_eval_seed_base: int = 2_000_000
     """Evaluation resets of the search: ``tuning_eval_seed_base + j``, disjoint from the study's."""
 
     def __post_init__(self) -> None:
-        for name in ("seeds", "scalar_seeds", "sensitivity_seeds", "tuning_seeds"):
+        for name in (
+            "seeds",
+            "scalar_seeds",
+            "sensitivity_seeds",
+            "assignment_wide_seeds",
+            "tuning_seeds",
+        ):
             seeds = as_int_sequence(getattr(self, name), name, minimum=0, unique=True)
             object.__setattr__(self, name, seeds)
         for name in (
@@ -224,6 +234,12 @@ class CartPoleStudy:
             "sensitivity_budget",
         ):
             object.__setattr__(self, name, as_int(getattr(self, name), name, minimum=1))
+        missing = sorted(set(self.seeds) - set(self.assignment_wide_seeds))
+        if missing:
+            raise ValueError(
+                "assignment_wide_seeds must include every training seed of the study, "
+                f"missing {missing[:5]}"
+            )
         base = as_int(self.eval_seed_base, "eval_seed_base", minimum=1)
         tune = as_int(self.tuning_eval_seed_base, "tuning_eval_seed_base", minimum=1)
         study_eval = set(range(base, base + self.eval_episodes))
@@ -254,6 +270,7 @@ class CartPoleStudy:
             "public_budget": self.public_budget,
             "sensitivity_seeds": list(self.sensitivity_seeds),
             "sensitivity_budget": self.sensitivity_budget,
+            "assignment_wide_seeds": list(self.assignment_wide_seeds),
             "tuning_seeds": list(self.tuning_seeds),
             "tuning_eval_seed_base": self.tuning_eval_seed_base,
         }
@@ -464,6 +481,8 @@ class StudyResult:
     public: dict[str, CartPoleResult]
     sensitivity: dict[str, dict[str, Any]]
     """The sensitivity grid of our setup with (``"mirror"``) and without (``"no_mirror"``)."""
+    assignment_wide: CartPoleResult | None = None
+    """The assignment's setup on ``study.assignment_wide_seeds`` (None: not run)."""
 
     def to_dict(self) -> dict[str, Any]:
         """The ``cartpole`` section of results.json."""
@@ -472,6 +491,8 @@ class StudyResult:
         out["trainer"] = "batched"
         out["study"] = self.study.to_dict()
         out["assignment_setup"] = _run_dict(self.assignment, bar)
+        if self.assignment_wide is not None:
+            out["assignment_setup_wide"] = _run_dict(self.assignment_wide, bar, frames=False)
         out["no_mirror"] = _run_dict(self.ours_no_mirror, bar, frames=False)
         out["scalar"] = _run_dict(self.scalar, bar)
         out["path"] = _path_dict(self.path, bar)
@@ -582,9 +603,17 @@ def run(study: CartPoleStudy, progress: bool = True, workers: int | None = None)
         for key, mirror in (("mirror", True), ("no_mirror", False))
     }
     cells = [c for grid in grids.values() for row in grid for c in row]
-    configs = [cfg for _, _, cfg in path] + [ours, ours_no_mirror, *public.values(), *cells]
+    # The path's first row, the assignment's setup, trains on the wide seeds; the row keeps
+    # the study's seeds of it (the same agents: each is its seed's run).
+    wide = CartPoleConfig(**{**_fields(path[0][2]), "seeds": study.assignment_wide_seeds})
+    configs = [wide] + [cfg for _, _, cfg in path[1:]]
+    configs += [ours, ours_no_mirror, *public.values(), *cells]
     done = iter(run_many(configs, progress=progress, workers=workers))
-    path_res = [(key, what, next(done)) for key, what, _ in path]
+    wide_res = next(done)
+    by_seed = {r.seed: r for r in wide_res.seeds}
+    first = CartPoleResult(path[0][2], [by_seed[k] for k in path[0][2].seeds])
+    path_res = [(path[0][0], path[0][1], first)]
+    path_res += [(key, what, next(done)) for key, what, _ in path[1:]]
     ours_res, no_mirror_res = next(done), next(done)
     public_res = {key: next(done) for key in public}
     sens = {
@@ -595,7 +624,15 @@ def run(study: CartPoleStudy, progress: bool = True, workers: int | None = None)
         study_ours(study, seeds=study.scalar_seeds, name="ours, scalar driver"), progress=progress
     )
     return StudyResult(
-        study, path_res[0][2], ours_res, no_mirror_res, scalar, path_res, public_res, sens
+        study,
+        path_res[0][2],
+        ours_res,
+        no_mirror_res,
+        scalar,
+        path_res,
+        public_res,
+        sens,
+        assignment_wide=wide_res,
     )
 
 

@@ -265,6 +265,63 @@ def _sensitivity_macros(c: Claims, tag: str, sens: dict[str, Any], ours_bins: li
     return m
 
 
+def _bar_verdict(c: Claims, prefix: str, run: dict[str, Any], bar: int) -> list[str]:
+    """``<prefix>Verdict`` and ``<prefix>Failing``: does every seed meet the bar, and why not.
+
+    A seed that fails is named, and the words say whether the failing seeds met the solved
+    bar in training (then their greedy policies fail some evaluation starts) or not (then each
+    was evaluated after all its training episodes).
+    """
+    st = run["stats"]
+    every = st["every_seed_meets_bar"]
+    n = st["n_seeds"]
+    episodes = run["hyperparameters"]["n_episodes"]
+    m = [
+        c.word(
+            f"{prefix}Verdict",
+            every,
+            f"the greedy policy of every one of the ${n}$ seeds lasts at least ${bar}$ frames "
+            "in every evaluation episode: the assignment's bar is met on every seed",
+            f"the greedy policy of ${st['seeds_meeting_bar']}$ of the ${n}$ seeds lasts at "
+            f"least ${bar}$ frames in every evaluation episode; the assignment's bar is not "
+            "met on every seed",
+            seeds_meeting_bar=st["seeds_meeting_bar"],
+            n_seeds=n,
+        )
+    ]
+    failing = st["failing_seeds"]
+    solved_of = dict(zip(run["seeds"], run["episodes_to_solve"], strict=True))
+    unsolved_failing = [s for s in failing if solved_of[s] is None]
+    m.append(
+        macro(
+            f"{prefix}Failing",
+            c.choose(
+                f"{prefix}Failing",
+                not failing,
+                "",
+                "The seeds that fail it ("
+                + ", ".join(f"${s}$" for s in failing)
+                + ") are kept in every statistic; "
+                + c.choose(
+                    f"{prefix}FailingUnsolved",
+                    len(unsolved_failing) == len(failing),
+                    "none of them met CartPole-v1's solved bar within the budget, so each was "
+                    f"evaluated after all ${fmt_int(episodes)}$ of its training "
+                    "episodes: its greedy policy had not settled",
+                    f"${len(failing) - len(unsolved_failing)}$ of them met the solved bar in "
+                    "training yet their greedy policies fail some evaluation starts, and "
+                    f"${len(unsolved_failing)}$ did not meet it within the budget",
+                    failing=failing,
+                    unsolved_failing=unsolved_failing,
+                )
+                + ".",
+                failing=failing,
+            ),
+        )
+    )
+    return m
+
+
 def render(results: dict[str, Any]) -> dict[str, str]:
     """Render Q7(ii)'s macros, tables and claims from ``results['cartpole']``."""
     cp = results["cartpole"]
@@ -272,7 +329,6 @@ def render(results: dict[str, Any]) -> dict[str, str]:
     study = cp["study"]
     hp = cp["hyperparameters"]
     a = cp["assignment_setup"]
-    ast = a["stats"]
     bar = study["bar_frames"]
     m: list[str] = [
         macro("QSevenSeeds", fmt_int(len(study["seeds"]))),
@@ -327,50 +383,29 @@ def render(results: dict[str, Any]) -> dict[str, str]:
         macro("QSevenAsgEpsilonStart", num(ahp["epsilon"]["start"])),
         macro("QSevenAsgQInit", num(ahp["q_init"])),
     ]
-    every = ast["every_seed_meets_bar"]
-    n = ast["n_seeds"]
-    m.append(
-        c.word(
-            "QSevenAsgVerdict",
-            every,
-            f"the greedy policy of every one of the ${n}$ seeds lasts at least ${bar}$ frames "
-            "in every evaluation episode: the assignment's bar is met on every seed",
-            f"the greedy policy of ${ast['seeds_meeting_bar']}$ of the ${n}$ seeds lasts at "
-            f"least ${bar}$ frames in every evaluation episode; the assignment's bar is not "
-            "met on every seed",
-            seeds_meeting_bar=ast["seeds_meeting_bar"],
-            n_seeds=n,
-        )
-    )
-    failing = ast["failing_seeds"]
-    solved_of = dict(zip(a["seeds"], a["episodes_to_solve"], strict=True))
-    unsolved_failing = [s for s in failing if solved_of[s] is None]
-    m.append(
-        macro(
-            "QSevenAsgFailing",
-            c.choose(
-                "QSevenAsgFailing",
-                not failing,
-                "",
-                "The seeds that fail it ("
-                + ", ".join(f"${s}$" for s in failing)
-                + ") are kept in every statistic; "
-                + c.choose(
-                    "QSevenAsgFailingUnsolved",
-                    len(unsolved_failing) == len(failing),
-                    "none of them met CartPole-v1's solved bar within the budget, so each was "
-                    f"evaluated after all ${fmt_int(ahp['n_episodes'])}$ of its training "
-                    "episodes: its greedy policy had not settled",
-                    f"${len(failing) - len(unsolved_failing)}$ of them met the solved bar in "
-                    "training, yet their greedy policies fail some evaluation starts",
-                    failing=failing,
-                    unsolved_failing=unsolved_failing,
-                )
-                + ".",
-                failing=failing,
+    m += _bar_verdict(c, "QSevenAsg", a, bar)
+    wide = cp.get("assignment_setup_wide")
+    if wide is not None:
+        wst = wide["stats"]
+        by_seed = dict(zip(wide["seeds"], wide["summary"]["eval_min_per_seed"], strict=True))
+        c.require(
+            "assignment_wide_holds_the_study_seeds",
+            "the assignment's setup on the wide seeds holds the study's agents unchanged",
+            set(a["seeds"]) <= set(by_seed)
+            and all(
+                by_seed[k] == v
+                for k, v in zip(a["seeds"], a["summary"]["eval_min_per_seed"], strict=True)
             ),
+            study_seeds=a["seeds"],
         )
-    )
+        m += [
+            macro("QSevenAsgWideSeeds", fmt_int(wst["n_seeds"])),
+            macro("QSevenAsgWideSeedFirst", str(wide["seeds"][0])),
+            macro("QSevenAsgWideSeedLast", str(wide["seeds"][-1])),
+            macro("QSevenAsgWideEvalMin", fmt_int(wst["eval_min"])),
+            macro("QSevenAsgWideSolved", fmt_int(wide["summary"]["n_solved"])),
+        ]
+        m += _bar_verdict(c, "QSevenAsgWide", wide, bar)
     m += _path_macros(c, cp["path"])
     m += _run_macros("QSevenNoMirror", cp["no_mirror"], ("AllFiveHundred",))
     for key, name in PUBLIC_NAMES.items():
