@@ -34,6 +34,11 @@ def results() -> dict:
                 "seeds": [5, 6, 7],
                 "greedy_eval_frames": [[300, 250], [200, 480], [500, 199]],
             },
+            # On seeds 4..7 (5, 6, 7 as above, seed 4 with shortest 150): two of four meet it.
+            "assignment_setup_wide": {
+                "seeds": [4, 5, 6, 7],
+                "summary": {"eval_min_per_seed": [150, 250, 200, 199]},
+            },
         },
         "random_walk": {"config": {"n_states": 3}, "true_values": [-0.5, 0.0, 0.5]},
     }
@@ -72,6 +77,9 @@ def test_glance_render_words_follow_the_data(results):
     m = parse_macros(glance.render(r)["glance_macros.tex"])
     assert m["GlanceAssignMeeting"] == "every seed"
     assert m["GlanceAssignShortest"] == "200"
+    r["cartpole"]["assignment_setup_wide"]["summary"]["eval_min_per_seed"] = [200] * 4
+    m = parse_macros(glance.render(r)["glance_macros.tex"])
+    assert m["GlanceAssignWideMeeting"] == "every one of them"
 
 
 def test_glance_render_assignment_setup_from_its_shortest_episodes(results):
@@ -80,6 +88,8 @@ def test_glance_render_assignment_setup_from_its_shortest_episodes(results):
     assert m["GlanceAssignBar"] == "200"
     assert m["GlanceAssignShortest"] == "199"
     assert m["GlanceAssignMeeting"] == "$2$ of the $3$ seeds"
+    assert m["GlanceAssignWideSeeds"] == "4"
+    assert m["GlanceAssignWideMeeting"] == "$2$ of them"  # 250 and 200 reach 200
 
 
 FLIPS = [
@@ -92,6 +102,10 @@ FLIPS = [
     (
         "assignment_eval_per_seed",
         lambda r: r["cartpole"]["assignment_setup"]["seeds"].append(8),
+    ),
+    (
+        "assignment_wide_eval_per_seed",
+        lambda r: r["cartpole"]["assignment_setup_wide"]["seeds"].append(8),
     ),
 ]
 
@@ -111,4 +125,9 @@ def test_glance_every_claim_has_a_flip_test(results):
     required = sorted(d["name"] for d in record["claims"] if d["kind"] == "require")
     worded = sorted(d["name"] for d in record["claims"] if d["kind"] == "choose")
     assert required == sorted(name for name, _ in FLIPS)
-    assert worded == ["GlanceAssignMeeting", "GlanceCartEvalRange", "GlanceChainVerdict"]
+    assert worded == [
+        "GlanceAssignMeeting",
+        "GlanceAssignWideMeeting",
+        "GlanceCartEvalRange",
+        "GlanceChainVerdict",
+    ]

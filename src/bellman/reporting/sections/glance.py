@@ -7,8 +7,8 @@ results.json or from the environment classes whose defaults every study uses. Th
 the page that state a property of numbers are decided in ``claims_glance.json``.
 
 Q7 uses only the answer-key entries ``cartpole.seeds``, ``cartpole.greedy_eval_frames``,
-``cartpole.assignment_setup`` (seeds and greedy evaluation), ``cartpole.study.bar_frames`` and
-``chain.*``.
+``cartpole.assignment_setup`` (seeds and greedy evaluation), ``cartpole.assignment_setup_wide``
+(seeds and shortest evaluation episode per seed), ``cartpole.study.bar_frames`` and ``chain.*``.
 """
 
 from __future__ import annotations
@@ -164,6 +164,29 @@ def _glance(results: dict[str, Any], c: Claims) -> list[str]:
             meeting=meeting,
             seeds=n,
             shortest_per_seed=shortest,
+        ),
+    ]
+    # ... and on the wider set of seeds it is also judged on (the study's among them).
+    wide = cp["assignment_setup_wide"]
+    wide_shortest = [int(x) for x in wide["summary"]["eval_min_per_seed"]]
+    wide_n = len(wide["seeds"])
+    wide_meeting = sum(x >= bar for x in wide_shortest)
+    c.require(
+        "assignment_wide_eval_per_seed",
+        "the assignment's setup on the wide seeds has one greedy evaluation per seed",
+        len(wide_shortest) == wide_n and wide_n > 0,
+        seeds=wide_n,
+        evaluations=len(wide_shortest),
+    )
+    m += [
+        macro("GlanceAssignWideSeeds", fmt_int(wide_n)),
+        c.word(
+            "GlanceAssignWideMeeting",
+            wide_meeting == wide_n,
+            "every one of them",
+            f"${fmt_int(wide_meeting)}$ of them",
+            meeting=wide_meeting,
+            seeds=wide_n,
         ),
     ]
     return m
