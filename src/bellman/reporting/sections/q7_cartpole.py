@@ -299,7 +299,7 @@ def _bar_verdict(c: Claims, prefix: str, run: dict[str, Any], bar: int) -> list[
                 f"{prefix}Failing",
                 not failing,
                 "",
-                "The seeds that fail it ("
+                "The seeds that fail the assignment's bar ("
                 + ", ".join(f"${s}$" for s in failing)
                 + ") are kept in every statistic; "
                 + c.choose(
