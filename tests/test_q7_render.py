@@ -153,7 +153,7 @@ def test_assignment_macros_by_hand(rendered):
     assert m["QSevenAsgBins"] == r"3\times3\times4\times4"
     assert m["QSevenAsgStates"] == "144"  # 3 * 3 * 4 * 4
     assert "not met on every seed" in m["QSevenAsgVerdict"]
-    assert m["QSevenAsgFailing"].startswith("The seeds that fail it ($1$)")
+    assert m["QSevenAsgFailing"].startswith("The seeds that fail the assignment's bar ($1$)")
 
 
 def test_path_changes_by_hand(rendered):
