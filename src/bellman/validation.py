@@ -171,7 +171,7 @@ def as_array(
     dims = f"{ndim}-d " if ndim is not None else ""
     if shape is not None:
         dims = "shape (" + ", ".join("*" if s is None else str(s) for s in shape) + ") "
-    expected = f"a {dims}array of {'finite ' if finite else ''}numbers"
+    expected = f"{'a ' + dims if dims else 'an '}array of {'finite ' if finite else ''}numbers"
     arr = _numeric_array(value, name, expected).astype(float, copy=True)
     if ndim is not None and arr.ndim != ndim:
         raise fail(name, expected, value)
