@@ -203,3 +203,34 @@ def test_q2_sparse_P_pi_is_a_sparse_matrix_of_the_right_shape():
     dense = P_pi(_proper(), uniform_policy(mdp))
     assert isinstance(dense, np.ndarray)
     assert_array_equal(dense, got.toarray())
+
+
+def _one_step(p):
+    """0 --a--> 1T; 0 --b--> 0 with probability p, else 1T: xi(0) = max(1, 1 / (1 - p))."""
+    P = np.zeros((2, 2, 2))
+    P[0, 0, 1] = 1.0
+    P[0, 1] = [p, 1.0 - p]
+    P[1, :, 1] = 1.0
+    return FiniteMDP(P, np.zeros((2, 2)), 1.0, ("a", "b"), terminal=np.array([False, True]))
+
+
+def test_q2_max_expected_steps_takes_every_gain_above_its_relative_tolerance():
+    """Policy iteration on xi switches when a gain exceeds 1e-9 * max(1, best), strictly.
+
+    From "a" everywhere ``xi = 1`` in ``_one_step``; "b" is worth ``1 + p``. In ``_ladder(p)``
+    ``xi = (3, 2, 1)`` under "a", and "b" in state 0 is worth ``1 + 3 p``.
+    """
+    # a gain of 1.5e-9 against a tolerance of 1e-9 (1 + p): taken, xi(0) = 1 / (1 - p)
+    p = 1.5e-9
+    got = max_expected_steps(_one_step(p))
+    assert got[0] > 1.0 + 1e-9
+    assert_allclose(got[0], 1.0 / (1.0 - p), rtol=0, atol=1e-15)
+    # a gain equal to the tolerance (1 + 1e-9 is 1 + 1e-9 (1 + 1e-9) in floats): not taken
+    assert float(1.0 + 1e-9) == float(1.0 + 1e-9 * (1.0 + 1e-9))
+    assert max_expected_steps(_one_step(1e-9))[0] == 1.0
+    # relative to best = 3: a gain of 1e-9 is below 3e-9 and not taken, 6e-9 is taken
+    assert_allclose(max_expected_steps(_ladder((2 + 1e-9) / 3))[0], 3.0, rtol=0, atol=1e-13)
+    p = (2 + 6e-9) / 3
+    got = max_expected_steps(_ladder(p))[0]
+    assert_allclose(got, 1.0 / (1.0 - p), rtol=0, atol=1e-12)
+    assert got > 3.0 + 1e-8
