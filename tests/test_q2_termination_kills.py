@@ -10,11 +10,11 @@ The models (terminal states marked T):
 
 - ``episodic()`` (kills_fixtures): 0 -> 1 -> 2T under ``step``, ``wait`` stays. Under the
   uniform policy ``m(1) = 1 + m(1)/2 = 2`` and ``m(0) = 1 + (m(0) + m(1))/2 = 4``.
-- ``_proper()``: 0 --a--> 1, 0 --b--> 2T; 1 --a--> 2T, 1 --b--> {1: 1/2, 2T: 1/2}. Every
+- ``proper()``: 0 --a--> 1, 0 --b--> 2T; 1 --a--> 2T, 1 --b--> {1: 1/2, 2T: 1/2}. Every
   policy terminates; the longest expected walk is ``xi(1) = 1 + xi(1)/2 = 2`` (b) and
   ``xi(0) = 1 + xi(1) = 3`` (a), so ``xi = (3, 2, 0)``; starting from ``a`` everywhere
   (``(2, 1, 0)``) one improvement step (``b`` in state 1) is needed.
-- ``_ladder(loop)``: 2 -> 3T under both actions, 1 -> 2 under both, 0 --a--> 1 and
+- ``ladder(loop)``: 2 -> 3T under both actions, 1 -> 2 under both, 0 --a--> 1 and
   0 --b--> 0 with probability ``loop`` (else 3T). Without a policy the removal loop drops 2,
   then 1, then (when ``loop < 1``) 0: three rounds.
 """
@@ -27,7 +27,6 @@ import scipy.sparse as sp
 from numpy.testing import assert_allclose, assert_array_equal
 
 from bellman.mdp import (
-    FiniteMDP,
     P_pi,
     deterministic_policy,
     expected_steps,
@@ -37,39 +36,13 @@ from bellman.mdp import (
     uniform_policy,
 )
 from kills_fixtures import episodic, two_state
+from kills_fixtures_episodic import ladder, one_step, proper
 
 
 def _raises(message, fn, *args, **kwargs):
     with pytest.raises(ValueError) as info:
         fn(*args, **kwargs)
     assert str(info.value) == message
-
-
-def _proper(gamma=1.0, sparse=False):
-    P = np.zeros((3, 2, 3))
-    P[0, 0, 1] = 1.0
-    P[0, 1, 2] = 1.0
-    P[1, 0, 2] = 1.0
-    P[1, 1] = [0.0, 0.5, 0.5]
-    P[2, :, 2] = 1.0
-    R = np.array([[1.0, 0.0], [2.0, 3.0], [0.0, 0.0]])
-    if sparse:
-        P = sp.csr_array(P.reshape(6, 3))
-    return FiniteMDP(P, R, gamma, ("a", "b"), terminal=np.array([False, False, True]))
-
-
-def _ladder(loop, sparse=False, names=None):
-    P = np.zeros((4, 2, 4))
-    P[0, 0, 1] = 1.0
-    P[0, 1, 0] = loop
-    P[0, 1, 3] = 1.0 - loop
-    P[1, :, 2] = 1.0
-    P[2, :, 3] = 1.0
-    P[3, :, 3] = 1.0
-    if sparse:
-        P = sp.csr_array(P.reshape(8, 4))
-    term = np.array([False, False, False, True])
-    return FiniteMDP(P, np.zeros((4, 2)), 1.0, ("a", "b"), names, terminal=term)
 
 
 @pytest.mark.parametrize("sparse", [False, True])
@@ -90,7 +63,7 @@ def test_q2_improper_states_of_a_policy_by_backward_search(sparse):
     pi[0] = (1e-6, 1.0 - 1e-6)
     assert improper_states(mdp, pi).tolist() == []
     # the ladder under "a": 0 -> 1 -> 2 -> 3T, three rounds back from the terminal state
-    lad = _ladder(1.0, sparse=sparse)
+    lad = ladder(1.0, sparse=sparse)
     assert improper_states(lad, deterministic_policy(lad, [0, 0, 0, 0])).tolist() == []
     assert improper_states(lad, deterministic_policy(lad, [1, 0, 0, 0])).tolist() == [0]
 
@@ -105,16 +78,16 @@ def test_q2_improper_states_without_terminal_states_are_all_states():
 @pytest.mark.parametrize("sparse", [False, True])
 def test_q2_improper_states_for_every_policy_remove_states_round_by_round(sparse):
     # loop = 1: "b" keeps state 0 forever, so 0 is improper; 1 and 2 must leave
-    assert improper_states(_ladder(1.0, sparse=sparse)).tolist() == [0]
+    assert improper_states(ladder(1.0, sparse=sparse)).tolist() == [0]
     # loop < 1: every action of 0 may leave, after 2 and then 1 were removed
-    assert improper_states(_ladder(0.5, sparse=sparse)).tolist() == []
-    assert improper_states(_proper(sparse=sparse)).tolist() == []
+    assert improper_states(ladder(0.5, sparse=sparse)).tolist() == []
+    assert improper_states(proper(sparse=sparse)).tolist() == []
     # a path to the terminal state under some action does not help: "wait" stays
     assert improper_states(episodic(sparse=sparse)).tolist() == [0, 1]
 
 
 def test_q2_require_termination_messages_name_the_caller_and_the_state():
-    lad = _ladder(1.0, names=("s0", "s1", "s2", "end"))
+    lad = ladder(1.0, names=("s0", "s1", "s2", "end"))
     _raises(
         "gamma = 1 needs every policy to reach a terminal state with probability 1, but from "
         "state 0 (s0) some policy never does (1 such states); use gamma < 1",
@@ -138,7 +111,7 @@ def test_q2_require_termination_messages_name_the_caller_and_the_state():
     )  # fmt: skip
     # a proper policy, or every policy proper, or gamma < 1: nothing to refuse
     assert require_termination(episodic(), deterministic_policy(episodic(), [0, 0, 0])) is None
-    assert require_termination(_proper()) is None
+    assert require_termination(proper()) is None
     assert require_termination(episodic(gamma=0.99)) is None
     assert require_termination(two_state(gamma=0.5), uniform_policy(two_state())) is None
 
@@ -156,7 +129,7 @@ def test_q2_expected_steps_are_the_fundamental_matrix_row_sums(sparse):
         rtol=0,
         atol=1e-12,
     )
-    pro = _proper(sparse=sparse)
+    pro = proper(sparse=sparse)
     b_in_1 = np.array([[1.0, 0.0], [0.0, 1.0], [1.0, 0.0]])
     assert_allclose(expected_steps(pro, b_in_1), [3.0, 2.0, 0.0], rtol=0, atol=1e-12)
     # uniform: m(1) = 1 + m(1)/4 = 4/3, m(0) = 1 + m(1)/2 = 5/3 (Q = [[0, 1/2], [0, 1/4]])
@@ -166,17 +139,17 @@ def test_q2_expected_steps_are_the_fundamental_matrix_row_sums(sparse):
 
 @pytest.mark.parametrize("sparse", [False, True])
 def test_q2_max_expected_steps_by_hand(sparse):
-    pro = _proper(sparse=sparse)
+    pro = proper(sparse=sparse)
     assert_allclose(max_expected_steps(pro), [3.0, 2.0, 0.0], rtol=0, atol=1e-12)
     # one evaluation is not enough: starting from "a" everywhere needs one improvement
     with pytest.raises(RuntimeError, match="did not stop"):
         max_expected_steps(pro, max_iter=1)
     assert_allclose(max_expected_steps(pro, max_iter=2), [3.0, 2.0, 0.0], rtol=0, atol=1e-12)
     # the ladder with loop 1/2: 0 "b" gives 1 + xi(0)/2, i.e. 2; "a" gives 1 + xi(1) = 3
-    assert_allclose(max_expected_steps(_ladder(0.5, sparse=sparse)), [3.0, 2.0, 1.0, 0.0],
+    assert_allclose(max_expected_steps(ladder(0.5, sparse=sparse)), [3.0, 2.0, 1.0, 0.0],
                     rtol=0, atol=1e-12)  # fmt: skip
     # loop 0.8: "b" gives 1 / (1 - 0.8) = 5 > 3, so the maximizer switches in state 0
-    assert_allclose(max_expected_steps(_ladder(0.8, sparse=sparse)), [5.0, 2.0, 1.0, 0.0],
+    assert_allclose(max_expected_steps(ladder(0.8, sparse=sparse)), [5.0, 2.0, 1.0, 0.0],
                     rtol=0, atol=1e-9)  # fmt: skip
     _raises(
         "max_expected_steps: gamma = 1 needs every policy to reach a terminal state with "
@@ -195,42 +168,33 @@ def test_q2_expected_steps_refuse_an_improper_policy_with_the_caller():
 
 
 def test_q2_sparse_P_pi_is_a_sparse_matrix_of_the_right_shape():
-    mdp = _proper(sparse=True)
+    mdp = proper(sparse=True)
     got = P_pi(mdp, uniform_policy(mdp))
     assert sp.issparse(got) and got.shape == (3, 3)
     expected = [[0.0, 0.5, 0.5], [0.0, 0.25, 0.75], [0.0, 0.0, 1.0]]
     assert_allclose(got.toarray(), expected, rtol=0, atol=1e-15)
-    dense = P_pi(_proper(), uniform_policy(mdp))
+    dense = P_pi(proper(), uniform_policy(mdp))
     assert isinstance(dense, np.ndarray)
     assert_array_equal(dense, got.toarray())
-
-
-def _one_step(p):
-    """0 --a--> 1T; 0 --b--> 0 with probability p, else 1T: xi(0) = max(1, 1 / (1 - p))."""
-    P = np.zeros((2, 2, 2))
-    P[0, 0, 1] = 1.0
-    P[0, 1] = [p, 1.0 - p]
-    P[1, :, 1] = 1.0
-    return FiniteMDP(P, np.zeros((2, 2)), 1.0, ("a", "b"), terminal=np.array([False, True]))
 
 
 def test_q2_max_expected_steps_takes_every_gain_above_its_relative_tolerance():
     """Policy iteration on xi switches when a gain exceeds 1e-9 * max(1, best), strictly.
 
-    From "a" everywhere ``xi = 1`` in ``_one_step``; "b" is worth ``1 + p``. In ``_ladder(p)``
+    From "a" everywhere ``xi = 1`` in ``_one_step``; "b" is worth ``1 + p``. In ``ladder(p)``
     ``xi = (3, 2, 1)`` under "a", and "b" in state 0 is worth ``1 + 3 p``.
     """
     # a gain of 1.5e-9 against a tolerance of 1e-9 (1 + p): taken, xi(0) = 1 / (1 - p)
     p = 1.5e-9
-    got = max_expected_steps(_one_step(p))
+    got = max_expected_steps(one_step(p))
     assert got[0] > 1.0 + 1e-9
     assert_allclose(got[0], 1.0 / (1.0 - p), rtol=0, atol=1e-15)
     # a gain equal to the tolerance (1 + 1e-9 is 1 + 1e-9 (1 + 1e-9) in floats): not taken
     assert float(1.0 + 1e-9) == float(1.0 + 1e-9 * (1.0 + 1e-9))
-    assert max_expected_steps(_one_step(1e-9))[0] == 1.0
+    assert max_expected_steps(one_step(1e-9))[0] == 1.0
     # relative to best = 3: a gain of 1e-9 is below 3e-9 and not taken, 6e-9 is taken
-    assert_allclose(max_expected_steps(_ladder((2 + 1e-9) / 3))[0], 3.0, rtol=0, atol=1e-13)
+    assert_allclose(max_expected_steps(ladder((2 + 1e-9) / 3))[0], 3.0, rtol=0, atol=1e-13)
     p = (2 + 6e-9) / 3
-    got = max_expected_steps(_ladder(p))[0]
+    got = max_expected_steps(ladder(p))[0]
     assert_allclose(got, 1.0 / (1.0 - p), rtol=0, atol=1e-12)
     assert got > 3.0 + 1e-8
