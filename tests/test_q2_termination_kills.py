@@ -144,6 +144,7 @@ def test_q2_max_expected_steps_by_hand(sparse):
     # one evaluation is not enough: starting from "a" everywhere needs one improvement
     with pytest.raises(RuntimeError, match="did not stop"):
         max_expected_steps(pro, max_iter=1)
+    _raises("max_iter must be an integer >= 1, got 0 (int)", max_expected_steps, pro, max_iter=0)
     assert_allclose(max_expected_steps(pro, max_iter=2), [3.0, 2.0, 0.0], rtol=0, atol=1e-12)
     # the ladder with loop 1/2: 0 "b" gives 1 + xi(0)/2, i.e. 2; "a" gives 1 + xi(1) = 3
     assert_allclose(max_expected_steps(ladder(0.5, sparse=sparse)), [3.0, 2.0, 1.0, 0.0],
