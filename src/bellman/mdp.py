@@ -164,7 +164,9 @@ class FiniteMDP:
                 )
             for s in np.flatnonzero(term):
                 row = P[[s * n_a + a for a in range(n_a)]].toarray() if sp.issparse(P) else P[s]
-                if not np.allclose(row[:, s], 1.0, atol=PROB_ATOL):
+                # rtol=0: the default relative tolerance (1e-5) would let a terminal state
+                # leak probability 1e-5, ten thousand times PROB_ATOL
+                if not np.allclose(row[:, s], 1.0, rtol=0.0, atol=PROB_ATOL):
                     raise ValueError(f"terminal state {s} must be absorbing under every action")
             term = term.copy()
             term.setflags(write=False)
