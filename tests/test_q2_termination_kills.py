@@ -142,8 +142,9 @@ def test_q2_max_expected_steps_by_hand(sparse):
     pro = proper(sparse=sparse)
     assert_allclose(max_expected_steps(pro), [3.0, 2.0, 0.0], rtol=0, atol=1e-12)
     # one evaluation is not enough: starting from "a" everywhere needs one improvement
-    with pytest.raises(RuntimeError, match="did not stop"):
+    with pytest.raises(RuntimeError) as info:
         max_expected_steps(pro, max_iter=1)
+    assert str(info.value) == "max_expected_steps: policy iteration did not stop"
     _raises("max_iter must be an integer >= 1, got 0 (int)", max_expected_steps, pro, max_iter=0)
     assert_allclose(max_expected_steps(pro, max_iter=2), [3.0, 2.0, 0.0], rtol=0, atol=1e-12)
     # the ladder with loop 1/2: 0 "b" gives 1 + xi(0)/2, i.e. 2; "a" gives 1 + xi(1) = 3
@@ -199,3 +200,23 @@ def test_q2_max_expected_steps_takes_every_gain_above_its_relative_tolerance():
     got = max_expected_steps(ladder(p))[0]
     assert_allclose(got, 1.0 / (1.0 - p), rtol=0, atol=1e-12)
     assert got > 3.0 + 1e-8
+
+
+def test_q2_expected_steps_of_a_sparse_model_use_the_sparse_solver(monkeypatch):
+    """A sparse model is solved sparse (a dense solve of a million states would not fit)."""
+    import bellman.mdp as mdp_module
+
+    calls = []
+    real = mdp_module.spla.spsolve
+
+    def spy(*args, **kwargs):
+        calls.append(args[0].shape)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(mdp_module.spla, "spsolve", spy)
+    got = expected_steps(episodic(sparse=True), uniform_policy(episodic()))
+    assert calls == [(2, 2)]  # the two non-terminal states
+    assert_allclose(got, [4.0, 2.0, 0.0], rtol=0, atol=1e-12)
+    calls.clear()
+    expected_steps(episodic(), uniform_policy(episodic()))
+    assert calls == []
