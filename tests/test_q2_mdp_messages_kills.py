@@ -134,5 +134,10 @@ def test_q2_policy_argument_messages():
             policy_from_probabilities, m, {1: 1.0})  # fmt: skip
     _raises("probs['stay'] must be a finite number in [0, 1], got 1.5 (float)",
             policy_from_probabilities, m, {"stay": 1.5})  # fmt: skip
+    _raises("probs['go'] must be a finite number in [0, 1], got -0.5 (float)",
+            policy_from_probabilities, m, {"stay": 1.0, "go": -0.5})  # fmt: skip
+    _raises("probs['go'] must be a finite number in [0, 1], got -0.5 (float)",
+            policy_from_probabilities, m, {"go": -0.5})  # fmt: skip
+    assert policy_from_probabilities(m, {"stay": 1, "go": 0}).tolist() == [[1.0, 0.0]] * 2
     _raises("actions must be 2 integers, got '01' (str)", deterministic_policy, m, "01")
     _raises("actions must be 2 integers, got b'01' (bytes)", deterministic_policy, m, b"01")
