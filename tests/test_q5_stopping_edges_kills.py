@@ -22,12 +22,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from numpy.testing import assert_array_equal
+from numpy.testing import assert_allclose, assert_array_equal
 
 from bellman.mdp import FiniteMDP, uniform_policy
 from bellman.planning import ConvergenceError, iterative_policy_evaluation, value_iteration
 from bellman.planning_fast import BlockedSweep, value_iteration_deterministic
 from kills_fixtures import two_state
+from kills_fixtures_episodic import proper
 
 
 def _two_loops(d):
@@ -87,3 +88,39 @@ def test_q5_the_blocked_sweep_stores_int32_action_major_tables():
     assert_array_equal(sw.next_t, nxt.T)
     assert_array_equal(sw.reward_t, rew.T)
     assert sw.block == 7 and type(sw.block) is int and sw.gamma == 0.5
+
+
+def test_q5_the_default_tolerance_is_1e_minus_10():
+    """Residuals 4 / 2^t (value iteration) and (3/4) 2^-(t-1) (uniform evaluation), gamma 1/2.
+
+    The threshold is tol: 4 / 2^t <= 1e-10 first at t = 36; (3/4) 2^-(t-1) <= 1e-10 at 34.
+    """
+    mdp = two_state()
+    assert value_iteration(mdp).iterations == 36
+    assert iterative_policy_evaluation(mdp, uniform_policy(mdp)).iterations == 34
+    nxt, rew = np.array([[0, 1], [1, 0]]), np.array([[1.0, 0.0], [2.0, 0.0]])
+    assert value_iteration_deterministic(nxt, rew, 0.5).iterations == 36
+
+
+def test_q5_a_terminal_start_value_does_not_count_in_the_episodic_rule():
+    """proper() from v0 = (7, 6, x): sweep 1 gives (7, 6 + x/2, 0).
+
+    Only the non-terminal changes are weighed (weights 1/3, 1/2): 6 * (x/2) / 2 = 1.5 x. For
+    x = 5e-4 that is 7.5e-4 <= tol = 1e-3, so one sweep is enough; the terminal state's
+    change x (its value is 0 by definition) is not part of the rule.
+    """
+    res = value_iteration(proper(), tol=1e-3, v0=[7.0, 6.0, 5e-4])
+    assert res.iterations == 1
+    assert_allclose(res.values, [7.0, 6.0 + 2.5e-4, 0.0], rtol=0, atol=1e-14)
+
+
+def test_q5_iterative_evaluation_with_two_expected_steps_is_not_cut_short():
+    """proper() under b everywhere: m = (1, 2), so the threshold is tol / (2 - 1) = tol.
+
+    ``V_t(1) = 6 - 6 / 2^t``, ``V_t(0) = 0``: residual ``3 / 2^(t-1)``, at most 1e-3 first at
+    ``t = 13``.
+    """
+    b = np.array([[0.0, 1.0], [0.0, 1.0], [1.0, 0.0]])
+    res = iterative_policy_evaluation(proper(), b, tol=1e-3)
+    assert res.iterations == 13
+    assert_array_equal(res.values[[0, 2]], [0.0, 0.0])
