@@ -73,7 +73,7 @@ def test_q2_every_action_of_a_sparse_terminal_state_is_checked():
                 terminal=np.array([False, True]))  # fmt: skip
 
 
-@pytest.mark.parametrize("leak", [1e-6, 5e-6, 1e-8])
+@pytest.mark.parametrize("leak", [1e-6, 5e-6, 1e-8, 5e-9])
 @pytest.mark.parametrize("sparse", [False, True])
 def test_q2_a_terminal_state_that_leaks_is_refused(leak, sparse):
     P = np.zeros((2, 1, 2))
