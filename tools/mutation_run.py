@@ -219,6 +219,19 @@ def render(summary: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _link_venv() -> None:
+    """``mutants/.venv`` -> ``../.venv``: under mutmut the project root is ``mutants/``.
+
+    The notebook runner checks that its kernel runs in ``paths.ROOT / ".venv"``; without the
+    link the pipeline runner's tests fail on the unmutated code (mutmut's stats run) and no
+    mutant is tested.
+    """
+    link = ROOT / "mutants" / ".venv"
+    if (ROOT / ".venv").is_dir() and not (link.exists() or link.is_symlink()):
+        link.parent.mkdir(exist_ok=True)
+        link.symlink_to(Path("..") / ".venv", target_is_directory=True)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("module", nargs="*", help="layers, packages or modules (default: all)")
@@ -250,6 +263,7 @@ def main(argv: list[str] | None = None) -> int:
             ]
             if not globs:
                 print("no surviving or pending mutant to re-test")
+        _link_venv()
         cmd = [sys.executable, "-m", "mutmut", "run", "--max-children", str(args.jobs), *globs]
         print("+", " ".join(cmd[:7]), "..." if len(cmd) > 7 else "", flush=True)
         if not (args.survivors and not globs):
