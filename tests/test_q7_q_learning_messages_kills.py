@@ -134,3 +134,18 @@ def test_q7_action_selection_refusals_and_one_action():
     # epsilon = 0 never explores: four actions, a unique best at index 3
     acts = epsilon_greedy(np.tile([0.0, 1.0, 2.0, 3.0], (50, 1)), 0.0, rng)
     assert_array_equal(acts, np.full(50, 3))
+
+
+def test_q7_actions_of_a_batch_are_int64_indices():
+    """Actions index tables downstream: integers for every number of actions, greedy or not."""
+    rng = np.random.default_rng(3)
+    for n_a in (2, 3, 5):
+        q = rng.normal(size=(40, n_a))
+        for eps in (0.0, 0.5, 1.0):
+            acts = epsilon_greedy(q, eps, rng)
+            assert acts.dtype == np.int64 and acts.shape == (40,)
+            assert acts.min() >= 0 and acts.max() < n_a
+        greedy = greedy_actions(q)
+        assert greedy.dtype == np.int64
+        assert_array_equal(greedy, np.argmax(q, axis=1))
+        assert type(greedy_actions(q[0])) is int and type(epsilon_greedy(q[0], 0.5, rng)) is int
