@@ -138,3 +138,18 @@ def test_q7_discretizer_refusals_in_full():
         D(np.array([0.0, np.nan, 0.0, 0.0]))
     assert str(info.value) == "obs must not contain NaN, got [0.0, nan, 0.0, 0.0]"
     _raises("state must hold integer indices in [0, 6), got 6", D.mirror, 6)
+
+
+def test_q7_batch_path_types_and_scaled_states():
+    # nothing binned: the batch path's early return is int64 zeros too
+    one = CartPoleDiscretizer(bins=(1, 1, 1, 1), low=(0, 0, 0, 0), high=(0, 0, 0, 0))
+    zeros = one(np.ones((3, 4)))
+    assert zeros.dtype == np.int64 and zeros.shape == (3,)
+    # the trainers' scaled path: scale times the state (the row of a flat table), cached
+    obs = np.array([[0, -0.5, -0.2, 0], [0, 0.0, -0.05, 0], [9, 0.5, 0.2, -9]])
+    for scale in (1, 3, 2, 3):
+        out = D._batch_states(obs, scale)
+        assert out.dtype == np.int64
+        want = [0, 4 * scale, 5 * scale]
+        assert_array_equal(out, want)
+        assert_array_equal(D._batch_states(obs.astype(np.float32), scale), want)
