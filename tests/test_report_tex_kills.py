@@ -15,7 +15,16 @@ import pytest
 
 from bellman.reporting.io import atomic_write_json, atomic_write_text, dumps_json, to_jsonable
 from bellman.reporting.results import merge_fragments
-from bellman.reporting.tex import escape, fmt, fmt_int, fmt_sci, grid_tabular, macro, tabular
+from bellman.reporting.tex import (
+    TexValueError,
+    escape,
+    fmt,
+    fmt_int,
+    fmt_sci,
+    grid_tabular,
+    macro,
+    tabular,
+)
 
 
 def test_report_fmt_rounds_to_the_digits_and_never_prints_minus_zero():
@@ -195,3 +204,112 @@ def test_report_dumps_json_refuses_a_numpy_nan_that_to_jsonable_lets_through(tmp
     with pytest.raises(ValueError):
         atomic_write_json(tmp_path / "x.json", {"x": np.float64("inf")})
     assert not (tmp_path / "x.json").exists()
+
+
+@pytest.mark.parametrize(
+    ("call", "value", "expected"),
+    [
+        (lambda: fmt(True), True, "cannot typeset True (bool) as a number"),
+        (
+            lambda: fmt(np.bool_(False)),
+            np.bool_(False),
+            "cannot typeset np.False_ (bool) as a number",
+        ),
+        (lambda: fmt("0.5"), "0.5", "cannot typeset '0.5' (str) as a number"),
+        (lambda: fmt_sci(None), None, "cannot typeset None (NoneType) as a number"),
+        (lambda: fmt_int("3"), "3", "cannot typeset '3' (str) as an integer"),
+        (lambda: fmt_int(True), True, "cannot typeset True (bool) as an integer"),
+        (lambda: fmt(float("nan")), float("nan"), "cannot typeset a non-finite number: nan"),
+        (lambda: fmt_sci(float("-inf")), float("-inf"), "cannot typeset a non-finite number: -inf"),
+        (lambda: fmt_int(2.5), 2.5, "expected an integer value, got 2.5"),
+        (lambda: macro("A", 0.9), 0.9, "the value of macro 'A' must be LaTeX text (str)"),
+        (lambda: escape(None), None, "cannot typeset None as text"),
+        (lambda: escape(np.bool_(True)), np.bool_(True), "cannot typeset np.True_ as text"),
+        (lambda: tabular(None, "ab"), "ab", "rows must be a list of rows, each a list of cells"),
+        (
+            lambda: tabular(None, ["ab"]),
+            ["ab"],
+            "rows must be a list of rows, each a list of cells",
+        ),
+        (lambda: tabular(None, 3), 3, "rows must be a list of rows, each a list of cells"),
+        (lambda: grid_tabular([["1"]]), [["1"]], "a value grid must hold numbers, got dtype <U1"),
+        (
+            lambda: grid_tabular([[True]]),
+            [[True]],
+            "a value grid must hold numbers, got dtype bool",
+        ),
+    ],
+)
+def test_report_tex_refusals_name_the_value(call, value, expected):
+    """A :class:`TexValueError` carries the value, so the build can name its results key."""
+    with pytest.raises(TexValueError) as err:
+        call()
+    assert str(err.value) == expected
+    assert isinstance(err.value, ValueError)
+    if isinstance(value, float) and np.isnan(value):
+        assert np.isnan(err.value.value)
+    elif isinstance(value, list):
+        assert err.value.value == value
+    else:
+        assert err.value.value is value or (type(value) is float and err.value.value == value)
+
+
+def test_report_tex_non_finite_refusal_carries_the_float():
+    with pytest.raises(TexValueError) as err:
+        fmt(np.float32("inf"))
+    assert err.value.value == float("inf") and type(err.value.value) is float
+
+
+def test_report_macro_refuses_a_name_that_is_not_a_string():
+    with pytest.raises(ValueError, match=r"^LaTeX macro names must be letters only, got 3$"):
+        macro(3, "x")
+    with pytest.raises(ValueError, match=r"^LaTeX macro names must be letters only, got 'A1'$"):
+        macro("A1", "x")
+    assert macro("aZ", "") == "\\newcommand{\\aZ}{}\n"
+
+
+def test_report_fmt_int_accepts_integral_floats_and_numpy_integers():
+    assert fmt_int(0) == "0"
+    assert fmt_int(999) == "999"
+    assert fmt_int(1000) == "1\\,000"
+    assert fmt_int(-2.0) == "-2"
+    assert fmt_int(np.uint8(255)) == "255"
+
+
+def test_report_fmt_and_fmt_sci_digits_and_signs():
+    assert fmt(np.float32(0.5), 3) == "0.500"
+    assert fmt(5) == "5.00"
+    assert fmt(-0.4, 0) == "0" and fmt(-0.6, 0) == "-1"
+    assert fmt_sci(-0.0) == "0"
+    assert fmt_sci(1.0) == "1.00 \\times 10^{0}"
+    assert fmt_sci(9.999, 2) == "1.00 \\times 10^{1}"
+    assert fmt_sci(np.int64(-25), 0) == "-2 \\times 10^{1}"
+
+
+def test_report_tabular_accepts_tuples_and_a_header_only_table():
+    out = tabular(("x", "y"), ((1, 2),))
+    assert out == (
+        "\\begin{tabular}{lr}\n\\toprule\nx & y \\\\\n\\midrule\n1 & 2 \\\\\n"
+        "\\bottomrule\n\\end{tabular}\n"
+    )
+    assert tabular(["a", "b", "c"], []) == (
+        "\\begin{tabular}{lrr}\n\\toprule\na & b & c \\\\\n\\midrule\n\\bottomrule\n"
+        "\\end{tabular}\n"
+    )
+    assert tabular(None, []) == "\\begin{tabular}{l}\n\\toprule\n\\bottomrule\n\\end{tabular}\n"
+    with pytest.raises(
+        ValueError, match="^every row of a table must have the same number of cells$"
+    ):
+        tabular(["a"], [["1"], ["2", "3"]])
+
+
+def test_report_grid_tabular_integers_marks_and_shape_message():
+    out = grid_tabular(np.array([[1, 2, 3]]), digits=0, marks={(0, 0): "A", (0, 2): "B"})
+    assert out == (
+        "\\begin{tabular}{|r|r|r|}\n\\hline\n"
+        "\\textsuperscript{A}\\,$1$ & $2$ & \\textsuperscript{B}\\,$3$ \\\\ \\hline\n"
+        "\\end{tabular}\n"
+    )
+    assert grid_tabular([[0.5]], marks=None) == grid_tabular([[0.5]], marks={})
+    with pytest.raises(ValueError, match=r"^a value grid must be 2-D, got shape \(1, 1, 1\)$"):
+        grid_tabular([[[1.0]]])
