@@ -481,3 +481,21 @@ def test_report_lookup_array_errors_describe_the_array_expected():
 
 def test_report_results_module_names():
     assert set(results.__all__) >= {"lookup", "view", "merge_fragments", "save_fragment"}
+
+
+def test_report_results_found_cuts_a_repr_longer_than_60_characters():
+    """A repr of 60 characters is shown whole; one of 61 is cut to 57 and "..." (60 in all)."""
+    whole = "a" * 58  # repr: 60 characters
+    cut = "a" * 59  # repr: 61 characters
+    for value, shown in ((whole, f"'{whole}'"), (cut, "'" + "a" * 56 + "...")):
+        with pytest.raises(
+            ResultsError, match=_exact(f"results: key 's' must be an integer, got {shown} (str)")
+        ):
+            lookup({"s": value}, "s", "int")
+    assert len("'" + "a" * 56 + "...") == 60
+
+
+def test_report_view_starts_at_the_top_of_the_file():
+    v = view({"a": {"b": 1}}, "f.json")
+    assert v.path == "" and v.origin == "f.json" and v.log is None
+    assert v["a"].path == "a"
