@@ -26,7 +26,7 @@ def render(results: dict[str, Any]) -> dict[str, str]:
     for name, notebook in sorted(figures.items()):
         if notebook is None:
             continue
-        if not _NAME.match(name) or not _NOTEBOOK.match(notebook):
+        if not _NAME.fullmatch(name) or not _NOTEBOOK.fullmatch(notebook):
             raise ValueError(
                 f"figure record must be a plain name and a notebook file name, "
                 f"got {name!r} -> {notebook!r}"
