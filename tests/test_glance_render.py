@@ -5,6 +5,7 @@ from __future__ import annotations
 import copy
 import json
 
+import numpy as np
 import pytest
 
 from bellman.reporting.claims import ClaimError
@@ -112,3 +113,137 @@ def test_glance_every_claim_has_a_flip_test(results):
     worded = sorted(d["name"] for d in record["claims"] if d["kind"] == "choose")
     assert required == sorted(name for name, _ in FLIPS)
     assert worded == ["GlanceAssignMeeting", "GlanceCartEvalRange", "GlanceChainVerdict"]
+
+
+def test_glance_render_every_macro_by_hand(results):
+    """Every macro of the page from the fixture, worked out by hand.
+
+    The gridworld's conventions are the class defaults (5 x 5, A = (0,1) -> (4,1) for +10,
+    B = (0,3) -> (2,3) for +5, -1 off the board). CartPole: six greedy episodes over two
+    seeds, shortest 200, longest 500, median of 200, 480, 500, 500, 500, 500 = 500. The
+    assignment's setup: shortest episode per seed 250, 200, 199; two reach the bar of 200.
+    """
+    m = parse_macros(glance.render(results)["glance_macros.tex"])
+    assert m == {
+        "ConvGridSize": "5",
+        "ConvGridStates": "25",
+        "ConvA": "(0,1)",
+        "ConvAprime": "(4,1)",
+        "ConvB": "(0,3)",
+        "ConvBprime": "(2,3)",
+        "ConvRewardA": "+10",
+        "ConvRewardB": "+5",
+        "ConvOffBoard": "-1",
+        "ConvActions": "north, south, east, west",
+        "ConvGamma": "0.9",
+        "ConvChainStates": "2",
+        "ConvChainFirst": "A",
+        "ConvChainLast": "B",
+        "ConvChainLeftReward": "+1",
+        "ConvChainRightReward": "+10",
+        "ConvChainGamma": "0.90",
+        "ConvWalkStates": "3",
+        "ConvWalkLeft": "-0.5",
+        "ConvWalkRight": "0.5",
+        "GlanceChainVerdict": "Q-learning recovers $q_*$",
+        "GlanceChainEpisodes": "3",
+        "GlanceChainFinalError": "3.0 \\times 10^{-8}",
+        "GlanceChainOptimalAction": "right",
+        "GlanceCartEvalRange": "for between $200$ and $500$ frames (median $500$)",
+        "GlanceCartSeeds": "2",
+        "GlanceCartEvalEpisodes": "3",
+        "GlanceAssignSeeds": "3",
+        "GlanceAssignBar": "200",
+        "GlanceAssignShortest": "199",
+        "GlanceAssignMeeting": "$2$ of the $3$ seeds",
+    }
+
+
+def test_glance_render_median_and_counts_of_an_odd_sample(results):
+    """One seed, three episodes 100, 300, 350: the median is 300 (the mean would be 250)."""
+    r = copy.deepcopy(results)
+    r["cartpole"]["seeds"] = [4]
+    r["cartpole"]["greedy_eval_frames"] = [[350, 100, 300]]
+    r["chain"]["q_error_per_episode"] = [2.0, 1e-6]  # not below the 1e-6 of "recovers"
+    r["chain"]["q_learned"][1][1] = 10.0 - 1e-6
+    r["gridworld"]["gamma"] = 0.75
+    r["chain"]["config"].update(left_reward=0.0, right_reward=-2.5, gamma=0.5)
+    r["random_walk"] = {"config": {"n_states": 19}, "true_values": [-0.9, 0.9]}
+    m = parse_macros(glance.render(r)["glance_macros.tex"])
+    assert m["GlanceCartEvalRange"] == "for between $100$ and $350$ frames (median $300$)"
+    assert m["GlanceCartSeeds"] == "1" and m["GlanceCartEvalEpisodes"] == "3"
+    assert m["GlanceChainVerdict"] == "Q-learning approaches $q_*$"
+    assert m["GlanceChainEpisodes"] == "2"
+    assert m["GlanceChainFinalError"] == "1.0 \\times 10^{-6}"
+    assert m["ConvGamma"] == "0.8"  # one decimal, as the text writes gamma = 0.9
+    assert m["ConvChainLeftReward"] == "0" and m["ConvChainRightReward"] == "-2.5"
+    assert m["ConvChainGamma"] == "0.50"
+    assert m["ConvWalkStates"] == "19" and m["ConvWalkRight"] == "0.9"
+
+
+def test_glance_render_optimal_action_is_the_argmax_of_the_first_state(results):
+    r = copy.deepcopy(results)
+    r["chain"]["actions"] = ["right", "left"]  # the same table, the columns named the other way
+    m = parse_macros(glance.render(r)["glance_macros.tex"])
+    assert m["GlanceChainOptimalAction"] == "left"
+
+
+def test_glance_render_claims_record_the_numbers_they_judged(results):
+    record = json.loads(glance.render(results)["claims_glance.json"])
+    assert record["section"] == "glance"
+    d = {x["name"]: x for x in record["claims"]}
+    assert [x["name"] for x in record["claims"]] == [
+        "chain_error_recorded",
+        "GlanceChainVerdict",
+        "chain_optimal_one_direction",
+        "cartpole_eval_per_seed",
+        "GlanceCartEvalRange",
+        "assignment_eval_per_seed",
+        "GlanceAssignMeeting",
+    ]
+    assert all(x["holds"] for x in record["claims"] if x["kind"] == "require")
+    n = d["chain_error_recorded"]["numbers"]
+    assert n["recorded"] == 3e-8 and n["recomputed"] == pytest.approx(3e-8, rel=1e-6)
+    assert d["GlanceChainVerdict"]["numbers"] == {"final_error": 3e-8, "threshold": 1e-6}
+    assert d["GlanceChainVerdict"]["holds"] is True
+    assert d["chain_optimal_one_direction"]["numbers"] == {
+        "q_star": [[1.0, 9.0], [8.1, 10.0], [0.0, 0.0]]
+    }
+    assert d["cartpole_eval_per_seed"]["numbers"] == {"seeds": 2, "evaluations": 2}
+    assert d["GlanceCartEvalRange"]["numbers"] == {"min": 200, "max": 500}
+    assert d["GlanceCartEvalRange"]["holds"] is False
+    assert d["assignment_eval_per_seed"]["numbers"] == {"seeds": 3, "evaluations": 3}
+    assert d["GlanceAssignMeeting"]["numbers"] == {
+        "meeting": 2,
+        "seeds": 3,
+        "shortest_per_seed": [250, 200, 199],
+    }
+    assert d["GlanceAssignMeeting"]["holds"] is False
+
+
+def test_glance_render_refuses_an_empty_evaluation_and_a_misrecorded_error(results):
+    r = copy.deepcopy(results)
+    r["cartpole"]["seeds"] = []
+    r["cartpole"]["greedy_eval_frames"] = []
+    with pytest.raises(ClaimError, match="glance:cartpole_eval_per_seed "):
+        glance.render(r)
+    r = copy.deepcopy(results)
+    r["cartpole"]["assignment_setup"] = {"seeds": [], "greedy_eval_frames": []}
+    with pytest.raises(ClaimError, match="glance:assignment_eval_per_seed "):
+        glance.render(r)
+    # the recorded error may differ from the recomputed one by round-off only (1e-12 absolute
+    # plus 1e-9 relative): 2e-12 off at an error of 3e-8 is refused, 0.5e-12 off is not
+    r = copy.deepcopy(results)
+    direct = float(np.max(np.abs(np.subtract(r["chain"]["q_learned"], r["chain"]["q_star"]))))
+    r["chain"]["q_error_per_episode"][-1] = direct + 2e-12
+    with pytest.raises(ClaimError, match="glance:chain_error_recorded "):
+        glance.render(r)
+    r["chain"]["q_error_per_episode"][-1] = direct + 0.5e-12
+    glance.render(r)
+
+
+def test_glance_signed_and_cell_as_the_text_writes_them():
+    assert glance._signed(0.0) == "0" and glance._signed(-0.0) == "0"
+    assert glance._signed(10) == "+10" and glance._signed(-1.0) == "-1"
+    assert glance._signed(2.5) == "+2.5"
+    assert glance._cell((np.int64(3), 4.0)) == "(3,4)"
