@@ -259,3 +259,52 @@ def test_q3_every_claim_has_a_flip_test(results):
 def test_q3_world_is_the_one_the_renderer_marks():
     w = Gridworld()
     assert q3.MARKS == {w.a: "A", w.a_prime: "A'", w.b: "B", w.b_prime: "B'"}
+
+
+def test_q3_render_uniform_values_are_those_of_sutton_and_barto_figure_3_2(results):
+    """The uniform policy's table, as printed in Sutton & Barto (2nd ed.), Figure 3.2.
+
+    Top row 3.3 8.8 4.4 5.3 1.5, bottom row -1.9 -1.3 -1.2 -1.4 -2.0: v(A) = 8.8 is the
+    maximum, v(B) = 5.3, the minimum -2.0 is in the corner (4,4), and v(A') = v(4,1) = -1.3.
+    """
+    m, _ = _render(results)
+    assert m["QThreeUniformAtA"] == "8.8"
+    assert m["QThreeUniformAtB"] == "5.3"
+    assert m["QThreeUniformMax"] == "8.8"
+    assert m["QThreeUniformMin"] == "-2.0"
+    assert m["QThreeUniformArgMin"] == "(4,4)"
+    aprime = m["QThreeUniformAtAprime"]  # two decimals; the figure prints -1.3
+    assert len(aprime.split(".")[1]) == 2 and round(float(aprime), 1) == -1.3
+    table = q3.render(results)["q3_v_uniform.tex"].splitlines()
+    assert table[2] == (
+        "$3.3$ & \\textsuperscript{A}\\,$8.8$ & $4.4$ & \\textsuperscript{B}\\,$5.3$ & $1.5$ "
+        "\\\\ \\hline"
+    )
+    assert table[6] == (
+        "$-1.9$ & \\textsuperscript{A'}\\,$-1.3$ & $-1.2$ & $-1.4$ & $-2.0$ \\\\ \\hline"
+    )
+
+
+def test_q3_render_list_helpers_by_hand():
+    assert q3._cells([(0, 0)]) == "$(0,0)$"
+    assert q3._cells([(0, 0), (0, 4)]) == "$(0,0)$ and $(0,4)$"
+    assert q3._cells([(0, 0), (0, 2), (1, 4)]) == "$(0,0)$, $(0,2)$ and $(1,4)$"
+    assert q3._numbers([1]) == "1"
+    assert q3._numbers([3, 4]) == "3 and 4"
+    assert q3._numbers([0, 2, 4]) == "0, 2 and 4"
+    first = [["A", "B", "none"], ["A", "A", "none"]]
+    assert q3._columns(first, "A") == [0]
+    assert q3._columns(first, "none") == [2]
+    assert q3._columns(first, "B") == []
+
+
+def test_q3_render_inward_neighbour_by_hand():
+    # 5 x 5, centre (2, 2): edges step one cell toward it, corners diagonally.
+    assert q3._inward((0, 0), 5) == (1, 1)
+    assert q3._inward((4, 4), 5) == (3, 3)
+    assert q3._inward((4, 0), 5) == (3, 1)
+    assert q3._inward((4, 2), 5) == (3, 2)
+    assert q3._inward((2, 0), 5) == (2, 1)
+    assert q3._inward((1, 4), 5) == (1, 3)
+    assert q3._inward((2, 2), 5) == (2, 2)  # not on the boundary: unchanged
+    assert q3._inward((0, 1), 4) == (1, 1)
