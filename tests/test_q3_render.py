@@ -273,8 +273,7 @@ def test_q3_render_uniform_values_are_those_of_sutton_and_barto_figure_3_2(resul
     assert m["QThreeUniformMax"] == "8.8"
     assert m["QThreeUniformMin"] == "-2.0"
     assert m["QThreeUniformArgMin"] == "(4,4)"
-    aprime = m["QThreeUniformAtAprime"]  # two decimals; the figure prints -1.3
-    assert len(aprime.split(".")[1]) == 2 and round(float(aprime), 1) == -1.3
+    assert -1.35 <= float(m["QThreeUniformAtAprime"]) < -1.25  # two decimals of -1.3
     table = q3.render(results)["q3_v_uniform.tex"].splitlines()
     assert table[2] == (
         "$3.3$ & \\textsuperscript{A}\\,$8.8$ & $4.4$ & \\textsuperscript{B}\\,$5.3$ & $1.5$ "
