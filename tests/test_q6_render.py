@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import copy
 import json
+import re
 
 import pytest
 
@@ -195,3 +196,33 @@ def test_q6_every_claim_has_a_flip_test(results):
     record = json.loads(q6.render(results)["claims_q6.json"])
     assert all(d["kind"] == "require" for d in record["claims"])
     assert sorted(d["name"] for d in record["claims"]) == sorted(name for name, _ in FLIPS)
+
+
+def test_q6_render_v_star_table_is_sutton_and_barto_figure_3_5(results):
+    """The optimal values as printed in Sutton & Barto (2nd ed.), Figure 3.5, one decimal."""
+    table = q6.render(results)["q6_vstar_table.tex"]
+    rows = [line.removesuffix(" \\\\ \\hline") for line in table.splitlines()[2:7]]
+    plain = [
+        [re.findall(r"\$(-?[0-9.]+)\$", cell)[-1] for cell in row.split(" & ")] for row in rows
+    ]
+    assert plain == [
+        ["22.0", "24.4", "22.0", "19.4", "17.5"],
+        ["19.8", "22.0", "19.8", "17.8", "16.0"],
+        ["17.8", "19.8", "17.8", "16.0", "14.4"],
+        ["16.0", "17.8", "16.0", "14.4", "13.0"],
+        ["14.4", "16.0", "14.4", "13.0", "11.7"],
+    ]
+    assert rows[0].split(" & ")[1].endswith("$24.4$") and "A" in rows[0].split(" & ")[1]
+
+
+def test_q6_render_corner_value_by_hand(results):
+    """The north-east corner (0,4) is worth 0.9 v*(B): its west neighbour is B.
+
+    0.9 * 19.42 = 17.48 (Figure 3.5 prints 17.5). Reaching A instead means going round B:
+    five moves to A's cell, (1,4), (1,3), (1,2), (1,1) or (0,2), then (0,1), worth
+    0.9^5 v*(A) = 0.59049 * 24.42 = 14.42.
+    """
+    m = parse_macros(q6.render(results)["q6_macros.tex"])
+    assert m["QSixVCornerNE"] == "17.48"
+    assert m["QSixVCornerNEviaA"] == "14.42"
+    assert m["QSixCornerPowA"] == "5"
