@@ -222,7 +222,7 @@ def test_report_build_render_all_collects_files_and_their_sections(monkeypatch):
         ({"s": lambda r: {"x.txt": ""}}, "section s returned a bad file name 'x.txt'"),
         ({"s": lambda r: {"d/x.tex": ""}}, "section s returned a bad file name 'd/x.tex'"),
         ({"s": lambda r: {"c.json": ""}}, "section s returned a bad file name 'c.json'"),
-        ({"s": lambda r: {"claims_c.txt": ""}}, "section s returned a bad file name 'claims_c.txt'"),
+        ({"s": lambda r: {"claims_c": ""}}, "section s returned a bad file name 'claims_c'"),
         ({"s": lambda r: {3: ""}}, "section s returned a bad file name 3"),
         ({"s": lambda r: {"x.tex": 3}}, "section s returned int for x.tex"),
         (
