@@ -247,3 +247,18 @@ def test_glance_signed_and_cell_as_the_text_writes_them():
     assert glance._signed(10) == "+10" and glance._signed(-1.0) == "-1"
     assert glance._signed(2.5) == "+2.5"
     assert glance._cell((np.int64(3), 4.0)) == "(3,4)"
+
+
+def test_glance_render_compares_the_rows_both_tables_have(results):
+    """Tables of different lengths are compared on the rows both have.
+
+    A learned table with an extra row (say a terminal state stored twice) keeps the error of
+    the shared rows.
+    """
+    r = copy.deepcopy(results)
+    r["chain"]["q_learned"].append([5.0, 5.0])
+    m = parse_macros(glance.render(r)["glance_macros.tex"])
+    assert m["GlanceChainFinalError"] == "3.0 \\times 10^{-8}"
+    r = copy.deepcopy(results)
+    r["chain"]["q_star"].append([7.0, 7.0])
+    assert parse_macros(glance.render(r)["glance_macros.tex"])["GlanceChainEpisodes"] == "3"
