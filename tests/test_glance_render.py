@@ -262,3 +262,15 @@ def test_glance_render_compares_the_rows_both_tables_have(results):
     r = copy.deepcopy(results)
     r["chain"]["q_star"].append([7.0, 7.0])
     assert parse_macros(glance.render(r)["glance_macros.tex"])["GlanceChainEpisodes"] == "3"
+
+
+def test_glance_render_chain_ends_are_its_first_and_last_states(results):
+    """Three states A, B, C (q* right in each, the terminal row last): first A, last C."""
+    r = copy.deepcopy(results)
+    ch = r["chain"]
+    ch["states"] = ["A", "B", "C"]
+    ch["q_star"] = [[1.0, 9.0], [8.1, 10.0], [7.0, 11.0], [0.0, 0.0]]
+    ch["q_learned"] = [[1.0, 9.0], [8.1, 10.0 - 3e-8], [7.0, 11.0], [0.0, 0.0]]
+    m = parse_macros(glance.render(r)["glance_macros.tex"])
+    assert m["ConvChainStates"] == "3"
+    assert m["ConvChainFirst"] == "A" and m["ConvChainLast"] == "C"

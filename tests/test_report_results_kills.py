@@ -499,3 +499,21 @@ def test_report_view_starts_at_the_top_of_the_file():
     v = view({"a": {"b": 1}}, "f.json")
     assert v.path == "" and v.origin == "f.json" and v.log is None
     assert v["a"].path == "a"
+
+
+def test_report_lookup_array_of_integers_comes_back_as_floats():
+    arr = lookup({"a": [[1, 2], [3, 4]]}, "a", "array")
+    assert arr.dtype == np.float64 and arr.tolist() == [[1.0, 2.0], [3.0, 4.0]]
+
+
+def test_report_view_a_slice_keeps_logging_its_reads():
+    log: list = []
+    v = view({"l": [10, 20, 30]}, "r.json", log=log)
+    part = v["l"][1:]
+    assert part.log is log
+    log.clear()
+    assert part[0] == 20
+    assert [value for _, value in log] == [20]
+    # (the key logged is "l[0]", though the item is l[1]: a slice keeps its list's path but
+    # counts from its own start; reported, not pinned here)
+    assert ResultsList([]).path == "" and ResultsDict({}).log is None
