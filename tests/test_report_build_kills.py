@@ -316,3 +316,25 @@ def test_report_build_view_is_what_renderers_get(monkeypatch):
     monkeypatch.setattr(build, "section_renderers", _sections(s=lambda r: got.append(r) or {}))
     build.render_all({"a": 1}, "o.json")
     assert isinstance(got[0], type(view({}))) and got[0].origin == "o.json"
+
+
+def test_report_sections_renderers_are_found_by_module_name(tmp_path, monkeypatch):
+    """Every module of the package is a section, in name order; one without render is refused."""
+    import sys
+
+    from bellman.reporting import sections
+
+    (tmp_path / "bb_two.py").write_text("def render(results):\n    return {'b.tex': 'B'}\n")
+    (tmp_path / "aa_one.py").write_text("def render(results):\n    return {'a.tex': 'A'}\n")
+    monkeypatch.setattr(sections, "__path__", [str(tmp_path)])
+    for name in ("aa_one", "bb_two", "cc_bad"):
+        monkeypatch.delitem(sys.modules, f"bellman.reporting.sections.{name}", raising=False)
+    found = sections.renderers()
+    assert list(found) == ["aa_one", "bb_two"]
+    assert found["bb_two"]({}) == {"b.tex": "B"}
+    (tmp_path / "cc_bad.py").write_text("render = 'not a function'\n")
+    message = "bellman.reporting.sections.cc_bad must define render(results) -> dict[str, str]"
+    with pytest.raises(TypeError, match=_exact(message)):
+        sections.renderers()
+    for name in ("aa_one", "bb_two", "cc_bad"):
+        sys.modules.pop(f"bellman.reporting.sections.{name}", None)
