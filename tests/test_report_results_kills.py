@@ -517,3 +517,20 @@ def test_report_view_a_slice_keeps_logging_its_reads():
     # (the key logged is "l[0]", though the item is l[1]: a slice keeps its list's path but
     # counts from its own start; reported, not pinned here)
     assert ResultsList([]).path == "" and ResultsDict({}).log is None
+
+
+def test_report_lookup_on_a_view_reads_the_raw_data_without_logging():
+    """Lookup checks and names keys itself: it reads a view's raw items, logs nothing."""
+    log: list = []
+    v = view({"a": {"b": 1}, "l": [{"x": 2}]}, "r.json", log=log)
+    got = lookup(v, "a")
+    assert type(got) is dict and got == {"b": 1}
+    got = lookup(v, "l.0")
+    assert type(got) is dict and got == {"x": 2}
+    assert type(lookup(v, "l")) is list
+    assert lookup(v, "a.b", "int") == 1
+    assert log == []
+    rows = v["l"]  # a part of the view that is a list
+    log.clear()
+    got = lookup(rows, "0")
+    assert type(got) is dict and got == {"x": 2} and log == []
