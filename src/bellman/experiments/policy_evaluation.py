@@ -142,7 +142,13 @@ def stationary_distribution(mdp: FiniteMDP, pi: np.ndarray) -> np.ndarray:
     A[-1, :] = 1.0
     b = np.zeros(n)
     b[-1] = 1.0
-    d = np.linalg.solve(A, b)
+    try:
+        d = np.linalg.solve(A, b)
+    except np.linalg.LinAlgError:
+        raise ValueError(
+            "pi induces no unique stationary distribution (the system is singular: the chain "
+            "has more than one recurrent class)"
+        ) from None
     if np.min(d) < -1e-12 or not np.isclose(d.sum(), 1.0, rtol=0, atol=1e-12):
         raise ValueError(f"pi induces no unique stationary distribution (got {d})")
     return np.clip(d, 0.0, None)
