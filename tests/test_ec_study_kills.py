@@ -118,7 +118,7 @@ def test_ec_bias_variance_config_edges_and_refusals():
 def test_ec_functions_refuse_what_is_not_theirs():
     cfg = RandomWalkConfig(n_states=3, n_runs=2, n_episodes=2, alphas=(0.1,))
     batches = episode_batches(cfg)
-    _raises("config must be a RandomWalkConfig, got None (NoneType)", episode_batches, None)
+    _raises("config must be a RandomWalkConfig, got 2 (int)", episode_batches, 2)
     _raises("config must be a RandomWalkConfig, got 1 (int)", run, 1)
     bv = BiasVarianceConfig()
     with pytest.raises(ValueError, match=r"^config must be a RandomWalkConfig, got BiasVarianceC"):
@@ -128,7 +128,7 @@ def test_ec_functions_refuse_what_is_not_theirs():
             rms_totals(cfg, bad, lambda *a: a[0], (1,))
     with pytest.raises(ValueError, match=r"^learner must be a callable learner\(V, batch"):
         rms_totals(cfg, batches, "td", (1,))
-    _raises("config must be a BiasVarianceConfig, got None (NoneType)", run_bias_variance, None)
+    _raises("config must be a BiasVarianceConfig, got 7 (int)", run_bias_variance, 7)
     with pytest.raises(ValueError, match="^config must be a BiasVarianceConfig"):
         value_estimates(cfg, RandomWalk(3))
     _raises("walk must be a RandomWalk, got 'w' (str)", value_estimates, BiasVarianceConfig(), "w")

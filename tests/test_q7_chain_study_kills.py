@@ -91,8 +91,8 @@ def test_q7_chain_config_accepts_its_edges_and_names_what_is_wrong():
             right_reward=float("inf"))  # fmt: skip
     _raises("alpha must be a Schedule (bellman.learning.schedules), got 0.1 (float)",
             ChainConfig, alpha=0.1)  # fmt: skip
-    _raises("epsilon must be a Schedule (bellman.learning.schedules), got None (NoneType)",
-            ChainConfig, epsilon=None)  # fmt: skip
+    _raises("epsilon must be a Schedule (bellman.learning.schedules), got 0.5 (float)",
+            ChainConfig, epsilon=0.5)  # fmt: skip
 
 
 def test_q7_chain_train_and_run_name_what_is_wrong():
@@ -100,7 +100,7 @@ def test_q7_chain_train_and_run_name_what_is_wrong():
     _raises("config must be a ChainConfig, got 'c' (str)", train, "c", np.zeros((2, 2)),
             Constant(0.1))  # fmt: skip
     _raises("epsilon must be a Schedule, got 0.1 (float)", train, cfg, np.zeros((2, 2)), 0.1)
-    _raises("config must be a ChainConfig, got None (NoneType)", run, None)
+    _raises("config must be a ChainConfig, got 3 (int)", run, 3)
     with pytest.raises(ValueError, match="^q_star must"):
         train(cfg, np.zeros((3, 2)), Constant(0.1))
     with pytest.raises(ValueError, match="^progress must"):
@@ -251,3 +251,25 @@ def test_q7_chain_run_progress_bar(monkeypatch):
             assert text.endswith("\r") and "\n" not in text  # leave=False: the bar is cleared
         else:
             assert text == ""
+
+
+def test_q7_chain_run_solves_the_configured_model():
+    """q* of the run is the configured chain's: gamma 0.5, left 0, right 10 on two states."""
+    cfg = ChainConfig(n_states=2, left_reward=0.0, right_reward=10.0, gamma=0.5, n_episodes=1)
+    res = run(cfg, progress=False)
+    assert_allclose(res.q_star, [[0.0, 5.0], [2.5, 10.0]], rtol=0, atol=1e-12)
+    assert_allclose(res.v_star, [5.0, 10.0], rtol=0, atol=1e-12)
+    assert res.explore.errors.shape == (1,) and res.greedy.errors.shape == (1,)
+
+
+def test_q7_chain_q_star_is_exact_for_tiny_rewards():
+    """q* to 1e-12 whatever the rewards' scale: right pays 5e-12 three steps from A.
+
+    Value iteration stops once a sweep changes less than tol (1 - gamma) / gamma; with a loose
+    tol the first sweep's change (5e-12) would stop it before the reward reaches A.
+    """
+    cfg = ChainConfig(n_states=3, left_reward=0.0, right_reward=5e-12, gamma=0.9, n_episodes=1)
+    res = run(cfg, progress=False)
+    r = 5e-12
+    want = [[0.0, 0.81 * r], [0.729 * r, 0.9 * r], [0.81 * r, r]]  # q(s, left) = 0.9 v*(s - 1)
+    assert_allclose(res.q_star, want, rtol=1e-9, atol=0)
