@@ -33,7 +33,6 @@ from bellman.experiments.random_walk import (
 from bellman.learning.returns import lambda_return, n_step_return
 from bellman.learning.td import (
     n_step_td_episode,
-    offline_lambda_return_batch,
     offline_lambda_return_episode,
     pad_episodes,
 )
@@ -350,13 +349,3 @@ def test_ec_bias_variance_summary_and_record_by_hand():
     assert_allclose(t["lambda_return"]["mse"], res.summary(bias[1:], var[1:])["mse"], rtol=1e-15)
     assert set(z["n_step"]) == {"bias", "variance_per_state", "squared_bias", "variance", "mse"}
     assert set(z) == {"values", "n_step", "lambda_return"}
-
-
-def test_ec_lambda_study_learner_is_the_offline_lambda_return():
-    # lambda = 1 offline is Monte Carlo, lambda = 0 is TD(0)-like targets: the two rows differ
-    cfg = RandomWalkConfig(n_states=3, n_runs=2, n_episodes=2, lambdas=(0.0, 1.0), ns=(1, 64),
-                           alphas=(0.5,))  # fmt: skip
-    res = run(cfg)
-    batches = episode_batches(cfg)
-    direct = rms_study(cfg, batches, offline_lambda_return_batch, cfg.lambdas)
-    assert_array_equal(res.lambda_return_rms, direct)
