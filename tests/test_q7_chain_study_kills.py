@@ -46,7 +46,7 @@ def test_q7_chain_config_record_by_hand():
         right_reward=1,
         gamma=np.float64(0.5),
         n_episodes=np.int32(7),
-        max_steps=4,
+        max_steps=np.int16(4),
         alpha=alpha,
         epsilon=eps,
         seed=np.uint8(3),
@@ -67,8 +67,9 @@ def test_q7_chain_config_record_by_hand():
         "q_init": 0.0,
     }  # fmt: skip
     # numpy numbers are stored as Python numbers
-    for name, kind in [("n_states", int), ("left_reward", float), ("right_reward", float),
-                       ("gamma", float), ("n_episodes", int), ("seed", int)]:  # fmt: skip
+    kinds = {"n_states": int, "left_reward": float, "right_reward": float, "gamma": float,
+             "n_episodes": int, "max_steps": int, "seed": int}  # fmt: skip
+    for name, kind in kinds.items():
         assert type(getattr(cfg, name)) is kind, name
 
 
@@ -150,16 +151,16 @@ def test_q7_chain_greedy_one_state_takes_both_tie_breaks():
 
 def test_q7_chain_exploring_one_state_with_unit_steps():
     """Uniform actions (epsilon = 1), alpha = 1: Q(A, a) = r_a once a is tried, 0 before."""
-    cfg = _one_state(n_episodes=12, alpha=Constant(1.0), seed=4)
-    q_star = np.array([[-1.0, 10.0]])
+    cfg = _one_state(right_reward=7.0, n_episodes=12, alpha=Constant(1.0), seed=4)
+    q_star = np.array([[-1.0, 7.0]])
     res = train(cfg, q_star, Constant(1.0))
     assert res.steps == 12 == res.visits.sum()
-    assert res.visits.min() > 0
+    assert res.visits.min() > 0 and res.visits.dtype == np.int64  # counts are integers
     assert_array_equal(res.q, q_star)
-    # the error after each episode: 10 until right is tried, 1 until left is, then 0
-    assert res.errors[0] in (1.0, 10.0)
+    # the error after each episode: 7 until right is tried, 1 until left is, then 0
+    assert res.errors[0] in (1.0, 7.0)
     assert np.all(np.diff(res.errors) <= 0) and res.errors[-1] == 0.0
-    assert set(np.unique(res.errors)) <= {0.0, 1.0, 10.0}
+    assert set(np.unique(res.errors)) <= {0.0, 1.0, 7.0}
 
 
 def test_q7_chain_time_limit_and_the_resets():
@@ -199,8 +200,8 @@ def test_q7_chain_seed_drives_both_streams():
 
 def test_q7_chain_result_record_by_hand():
     cfg = ChainConfig(n_states=2, n_episodes=2)
-    explore = ChainRun(np.full((2, 2), 1.0), np.array([3.0, 2.0]), np.full((2, 2), 4), 11)
-    greedy = ChainRun(np.full((2, 2), 5.0), np.array([7.0, 6.0]), np.full((2, 2), 8), 13)
+    explore = ChainRun(np.full((2, 2), 1.0), np.array([3.0, 2.5, 2.0]), np.full((2, 2), 4), 11)
+    greedy = ChainRun(np.full((2, 2), 5.0), np.array([7.0, 6.5, 6.0]), np.full((2, 2), 8), 13)
     q_star, v_star = np.full((2, 2), 9.0), np.array([9.5, 9.0])
     out = ChainResult(cfg, q_star, v_star, 17, explore, greedy).to_dict()
     assert set(out) == {
@@ -241,12 +242,12 @@ def test_q7_chain_run_progress_bar(monkeypatch):
     """progress=True draws one bar, "chain", cleared at the end; progress=False draws none."""
     monkeypatch.delenv("TQDM_DISABLE", raising=False)
     cfg = _one_state(n_episodes=2)
-    for progress in (True, False):
+    for progress in (True, False, None):  # None: the default, a bar
         stream = _Terminal()
         monkeypatch.setattr(sys, "stderr", stream)
-        run(cfg, progress=progress)
+        run(cfg) if progress is None else run(cfg, progress=progress)
         text = stream.getvalue()
-        if progress:
+        if progress is not False:
             assert text.startswith("\rchain: ") and "/2 " in text
             assert text.endswith("\r") and "\n" not in text  # leave=False: the bar is cleared
         else:
