@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
+from bellman.envs.gridworld import Gridworld
 from bellman.experiments.scale import MEASURES, ScaleConfig, dense_lu_work, growth_exponent, run
 
 
@@ -97,3 +98,60 @@ def test_q5_scale_fits_only_what_two_rows_have(cutoffs):
     assert_allclose(exps["dense_storage"], 2.0, rtol=1e-12)
     assert_allclose(exps["vi_storage"], 1.0, rtol=1e-12)
     assert cutoffs["config"]["fit_min_size"] == 6 and cutoffs["config"]["sizes"] == (5, 6, 7)
+
+
+def test_q5_scale_settings_keep_python_numbers():
+    cfg = ScaleConfig(sizes=(5, 6), gamma=np.float64(0.5), tol=np.float64(1e-6), fit_min_size=5)
+    assert type(cfg.gamma) is float and type(cfg.tol) is float
+    assert type(dense_lu_work(3)) is int and dense_lu_work(3) == 5
+    _raises("n_states must be an integer >= 1, got 0 (int)", dense_lu_work, 0)
+    with pytest.raises(ValueError, match="^states must"):
+        growth_exponent("abc", [1.0, 2.0])
+    with pytest.raises(ValueError, match="^cost must"):
+        growth_exponent([1.0, 2.0], "abc")
+
+
+def _uniform_at_a(n: int, gamma: float) -> tuple[float, int]:
+    """v_uniform(A) by a dense solve built from the step function, and nnz(I - gamma P_pi)."""
+    world = Gridworld(size=n)
+    S = world.n_states
+    P, r = np.zeros((S, S)), np.zeros(S)
+    for s in range(S):
+        for a in ("north", "south", "east", "west"):
+            nxt, reward = world.step(world.cell(s), a)
+            P[s, world.state(nxt)] += 0.25
+            r[s] += 0.25 * reward
+    A = np.eye(S) - gamma * P
+    return float(np.linalg.solve(A, r)[world.state(world.a)]), int(np.count_nonzero(A))
+
+
+def test_q5_scale_rows_by_their_definitions_at_another_discount():
+    """Each row computed here (no shared fixture): gamma 0.5, both cut-offs at the first size."""
+    out = run(ScaleConfig(sizes=(5, 6), gamma=0.5, tol=1e-9, dense_max_size=5,
+                          krylov_max_size=5, fit_min_size=5))  # fmt: skip
+    for row in out["rows"]:
+        n, s = row["size"], row["size"] ** 2
+        v_a, nnz = _uniform_at_a(n, 0.5)
+        assert row["states"] == s
+        assert row["vi_work"] == row["vi_sweeps"] * s * 4 and type(row["vi_sweeps"]) is int
+        assert row["vi_storage"] == 2 * s * 4 + 2 * s
+        assert row["splu_matrix_nnz"] == nnz
+        assert row["v_uniform_at_a"] == pytest.approx(v_a, abs=1e-9)
+        # v*(A) at gamma 0.5: the A -> A' -> A cycle is 5 steps, 10 / (1 - 0.5^5)
+        assert row["v_star_at_a"] == pytest.approx(10 / (1 - 0.5**5), abs=1e-8)
+    first = out["rows"][0]
+    assert type(first["gmres_matvecs"]) is int and first["gmres_matvecs"] > 0
+    assert first["gmres_work"] == first["gmres_matvecs"] * first["splu_matrix_nnz"]
+    assert first["gmres_error_bound"] <= 1e-9
+    assert 0.0 <= first["dense_vs_splu_max_difference"] < 1e-9
+
+
+def test_q5_scale_gmres_follows_the_tolerance():
+    loose, tight = (
+        run(
+            ScaleConfig(sizes=(5, 6), tol=tol, dense_max_size=0, krylov_max_size=5, fit_min_size=5)
+        )["rows"][0]  # fmt: skip
+        for tol in (1e-2, 1e-12)
+    )
+    assert loose["gmres_matvecs"] < tight["gmres_matvecs"]
+    assert loose["gmres_error_bound"] <= 1e-2 and tight["gmres_error_bound"] <= 1e-12
