@@ -232,8 +232,10 @@ CFG = PolicyEvaluationConfig(gamma=0.8, up_probabilities=PROBS, check_cell=(1, 3
                              gammas=(0.3, 0.95), long_run_gammas=(0.5, 0.97))  # fmt: skip
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture
 def study():
+    # Not module-scoped: mutmut credits a function to the tests that call it, and a shared
+    # fixture calls run() in its first test only, so the others would not be run on run's mutants.
     return run(CFG)
 
 

@@ -66,8 +66,8 @@ def test_q5_scale_dense_work_and_growth_exponent_by_hand():
     _raises(positive, growth_exponent, [1.0, 2.0], [1.0, -2.0])
 
 
-@pytest.fixture(scope="module")
-def cutoffs():
+@pytest.fixture
+def cutoffs():  # not module-scoped: each test calls run(), so mutmut runs each on run's mutants
     return run(ScaleConfig(sizes=(5, 6, 7), dense_max_size=6, krylov_max_size=5, fit_min_size=6))
 
 

@@ -156,7 +156,7 @@ def test_q6_config_edges_and_messages():
     _raises("config must be an OptimalGridworldConfig, got 4 (int)", run, 4)
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture
 def main_only():
     return run(OptimalGridworldConfig(gamma=0.8, bound_gammas=(0.5,), n_starts=3, horizon=5,
                                       seed=7, interpretations=("in",)))  # fmt: skip
