@@ -80,6 +80,7 @@ def test_q3_study_config_stores_checked_values():
     assert cfg.up_probabilities == {"north": 1.0, "west": 0.0}
     assert all(type(p) is float for p in cfg.up_probabilities.values())
     assert cfg.check_cell == (4, 0) and cfg.gammas == (0.0, 0.5) and cfg.long_run_gammas == (0.9,)
+    assert type(cfg.check_cell[0]) is int and type(cfg.long_run_gammas) is tuple
     assert PolicyEvaluationConfig(up_probabilities={"north": 0.3, "south": 0.7 + 5e-10})
 
 
@@ -104,6 +105,10 @@ def test_q3_study_config_refusals_name_the_setting():
         PolicyEvaluationConfig(gammas=(0.5, 1.0))
     with pytest.raises(ValueError, match="^gammas must"):
         PolicyEvaluationConfig(gammas=(0.5, 0.5))
+    with pytest.raises(ValueError, match=r"^gammas\[1\] must"):
+        PolicyEvaluationConfig(gammas=(0.5, -0.1))
+    with pytest.raises(ValueError, match=r"^long_run_gammas\[0\] must"):
+        PolicyEvaluationConfig(long_run_gammas=(-0.5,))
     with pytest.raises(ValueError, match=r"^long_run_gammas(\[\d\])? must"):
         PolicyEvaluationConfig(long_run_gammas=(0.9, 1.0))
     with pytest.raises(ValueError, match="^long_run_gammas must"):
