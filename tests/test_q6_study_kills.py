@@ -133,12 +133,24 @@ def test_q6_vi_errors_from_zero():
 
 def test_q6_config_edges_and_messages():
     cfg = OptimalGridworldConfig(gamma=np.float64(0.5), bound_gammas=[0.3], tol=np.float32(1e-6),
-                                 max_iter=np.int64(50), interpretations=["in"], n_starts=25,
-                                 horizon=np.int8(1), seed=0)  # fmt: skip
+                                 max_iter=np.int64(50), interpretations=["in"],
+                                 n_starts=np.int64(25), horizon=np.int8(1), seed=0)  # fmt: skip
     assert (cfg.gamma, cfg.bound_gammas, cfg.max_iter, cfg.n_starts, cfg.horizon, cfg.seed) == (
         0.5, (0.3,), 50, 25, 1, 0,
     )  # fmt: skip
     assert cfg.interpretations == ("in",) and type(cfg.horizon) is int
+    for name, kind in [("gamma", float), ("bound_gammas", tuple), ("tol", float),
+                       ("max_iter", int), ("n_starts", int), ("seed", int)]:  # fmt: skip
+        assert type(getattr(cfg, name)) is kind, name
+    assert OptimalGridworldConfig(max_iter=1, seed=np.int64(3)).max_iter == 1
+    assert type(OptimalGridworldConfig(seed=np.int64(3)).seed) is int
+    with pytest.raises(ValueError, match=r"^bound_gammas\[1\] must"):
+        OptimalGridworldConfig(bound_gammas=(0.5, -0.5))
+    for name, bad in (("tol", -1.0), ("max_iter", 0), ("seed", -1), ("n_starts", 26)):
+        with pytest.raises(ValueError, match=f"^{name} must"):
+            OptimalGridworldConfig(**{name: bad})
+    _raises("interpretations must be a tuple of 'in' and 'enter', got 5 (int)",
+            OptimalGridworldConfig, interpretations=5)  # fmt: skip
     assert OptimalGridworldConfig(n_starts=1).n_starts == 1
     for bad in (0, -3, 1.5, True, "2"):
         _raises(f"horizon must be a positive integer, got {bad!r} ({type(bad).__name__})",
