@@ -553,3 +553,8 @@ def test_config_stores_canonical_types():
 
 def test_suite_size():
     assert len(BAD) >= 100 and len(VALID) >= 25
+
+
+def test_run_many_refuses_a_meanwhile_that_is_not_callable():
+    with pytest.raises(ValueError, match="^meanwhile must be a callable or None"):
+        cb.run_many([SMALL], progress=False, meanwhile=3)

@@ -41,7 +41,7 @@ import os
 import pickle
 import subprocess
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -654,20 +654,27 @@ def run_batched(config: CartPoleConfig, progress: bool = True) -> CartPoleResult
 
 
 def run_many(
-    configs: Sequence[CartPoleConfig], progress: bool = True, workers: int = 1
+    configs: Sequence[CartPoleConfig],
+    progress: bool = True,
+    workers: int = 1,
+    meanwhile: Callable[[], Any] | None = None,
 ) -> list[CartPoleResult]:
     """:func:`run_batched` of every config, all trained as one batch (:func:`train_many`).
 
     ``workers`` > 1 splits every config's seeds among that many processes (seed ``i`` of a
-    config to process ``i % workers``), each training its share as one batch; an agent's
-    learning does not depend on its batch, so the results are the same bits for any
-    ``workers``. The progress bar then advances once per finished process.
+    config to process ``i % workers``), each training and evaluating its share as one batch;
+    an agent's learning and evaluation do not depend on its batch, so the results are the
+    same bits for any ``workers``. The progress bar then advances once per finished process.
+    ``meanwhile``, if given, is called in this process while the worker processes run (with
+    one worker: after the training); its result is not kept.
     """
     progress = as_bool(progress, "progress")
     workers = as_int(workers, "workers", minimum=1)
     if isinstance(configs, CartPoleConfig | str | bytes) or not isinstance(configs, Sequence):
         raise fail("configs", "a sequence of CartPoleConfig", configs)
     configs = [_check_config(c, f"configs[{j}]") for j, c in enumerate(configs)]
+    if meanwhile is not None and not callable(meanwhile):
+        raise fail("meanwhile", "a callable or None", meanwhile)
     names = ", ".join(dict.fromkeys(c.name for c in configs))
     with progress_bar(
         total=sum(len(c.seeds) * c.n_episodes for c in configs) if workers == 1 else workers,
@@ -675,24 +682,27 @@ def run_many(
         enabled=progress,
         leave=False,
     ) as bar:
-        if workers == 1:
-            trained = train_many(configs, progress=bar)
-        else:
-            trained = _train_in_processes(configs, workers, bar)
-    return [_evaluated(c, t) for c, t in zip(configs, trained, strict=True)]
+        if workers > 1:
+            return _run_in_processes(configs, workers, bar, meanwhile)
+        trained = train_many(configs, progress=bar)
+    out = [_evaluated(c, t) for c, t in zip(configs, trained, strict=True)]
+    if meanwhile is not None:
+        meanwhile()
+    return out
 
 
 def _serve_share() -> None:
-    """A worker process of :func:`_train_in_processes`: configs in on stdin, results out."""
+    """A worker process of :func:`_run_in_processes`: configs in on stdin, results out."""
     configs = pickle.load(sys.stdin.buffer)
-    pickle.dump(train_many(configs), sys.stdout.buffer, protocol=pickle.HIGHEST_PROTOCOL)
+    out = run_many(configs, progress=False)
+    pickle.dump(out, sys.stdout.buffer, protocol=pickle.HIGHEST_PROTOCOL)
     sys.stdout.buffer.flush()
 
 
-def _train_in_processes(
-    configs: list[CartPoleConfig], workers: int, bar: Any
-) -> list[list[TrainResult]]:
-    """:func:`train_many` of ``configs``, the seeds of each dealt out to ``workers`` processes.
+def _run_in_processes(
+    configs: list[CartPoleConfig], workers: int, bar: Any, meanwhile: Callable[[], Any] | None
+) -> list[CartPoleResult]:
+    """:func:`run_many` of ``configs``, the seeds of each dealt out to ``workers`` processes.
 
     Each process is a fresh interpreter importing this very package (not ``multiprocessing``,
     whose spawned children re-run the caller's ``__main__`` script, and whose forked ones
@@ -707,10 +717,8 @@ def _train_in_processes(
                 where[w].append(c_index)
                 shares[w].append(CartPoleConfig(**{**_fields(c), "seeds": seeds}))
     package_root = str(Path(bellman.__file__).resolve().parents[1])
-    env = {
-        **os.environ,
-        "PYTHONPATH": os.pathsep.join([package_root, os.environ.get("PYTHONPATH", "")]),
-    }
+    path = os.pathsep.join([package_root, os.environ.get("PYTHONPATH", "")])
+    env = {**os.environ, "PYTHONPATH": path}
     code = "from bellman.experiments.cartpole_batched import _serve_share; _serve_share()"
     procs = []
     for share in shares:
@@ -723,8 +731,10 @@ def _train_in_processes(
         pickle.dump(share, proc.stdin, protocol=pickle.HIGHEST_PROTOCOL)
         proc.stdin.close()
         procs.append(proc)
-    out: list[list[Any]] = [[None] * len(c.seeds) for c in configs]
+    seeds_of: list[list[Any]] = [[None] * len(c.seeds) for c in configs]
     try:
+        if meanwhile is not None:
+            meanwhile()
         for w, proc in enumerate(procs):
             if proc is None:
                 continue
@@ -734,8 +744,8 @@ def _train_in_processes(
                     f"a CartPole training process ({w + 1} of {workers}) failed with exit code "
                     f"{proc.returncode}; its error is printed above"
                 )
-            for c_index, trained in zip(where[w], pickle.loads(data), strict=True):
-                out[c_index][w::workers] = trained
+            for c_index, result in zip(where[w], pickle.loads(data), strict=True):
+                seeds_of[c_index][w::workers] = result.seeds
             if bar is not None:
                 bar.update(1)
     finally:
@@ -743,7 +753,7 @@ def _train_in_processes(
             if proc is not None and proc.poll() is None:
                 proc.kill()
                 proc.wait()
-    return out
+    return [CartPoleResult(c, seeds) for c, seeds in zip(configs, seeds_of, strict=True)]
 
 
 def _evaluated(config: CartPoleConfig, trained: list[TrainResult]) -> CartPoleResult:

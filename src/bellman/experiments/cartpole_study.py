@@ -575,7 +575,7 @@ WORKERS = min(2, os.cpu_count() or 1)
 
 
 def run(study: CartPoleStudy, progress: bool = True, workers: int | None = None) -> StudyResult:
-    """Run every part of the study: the batched runs as one batch, then the scalar cross-check.
+    """Run every part of the study: the batched runs as one batch, the scalar cross-check beside.
 
     The path, our setup and its no-mirror twin, the public setups and every cell of both
     sensitivity grids are trained together by :func:`~bellman.experiments.cartpole_batched.
@@ -608,7 +608,16 @@ def run(study: CartPoleStudy, progress: bool = True, workers: int | None = None)
     wide = CartPoleConfig(**{**_fields(path[0][2]), "seeds": study.assignment_wide_seeds})
     configs = [wide] + [cfg for _, _, cfg in path[1:]]
     configs += [ours, ours_no_mirror, *public.values(), *cells]
-    done = iter(run_many(configs, progress=progress, workers=workers))
+    # The single-environment cross-check runs here while the worker processes train.
+    cross_check: dict[str, CartPoleResult] = {}
+
+    def scalar_run() -> None:
+        cross_check["scalar"] = cartpole.run(
+            study_ours(study, seeds=study.scalar_seeds, name="ours, scalar driver"),
+            progress=progress,
+        )
+
+    done = iter(run_many(configs, progress=progress, workers=workers, meanwhile=scalar_run))
     wide_res = next(done)
     by_seed = {r.seed: r for r in wide_res.seeds}
     first = CartPoleResult(path[0][2], [by_seed[k] for k in path[0][2].seeds])
@@ -620,9 +629,7 @@ def run(study: CartPoleStudy, progress: bool = True, workers: int | None = None)
         key: sensitivity_summary(grid, [[next(done).seeds for _ in row] for row in grid])
         for key, grid in grids.items()
     }
-    scalar = cartpole.run(
-        study_ours(study, seeds=study.scalar_seeds, name="ours, scalar driver"), progress=progress
-    )
+    scalar = cross_check["scalar"]
     return StudyResult(
         study,
         path_res[0][2],
