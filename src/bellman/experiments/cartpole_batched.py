@@ -241,12 +241,13 @@ class _Group:
         self.stop = bool(config.stop_when_solved)
         self.mirror = bool(config.mirror)
         # Flat offset of Q(mirror(s), A - 1 - a) within a table, for every flat (s, a).
+        table = disc.mirror_table() if self.mirror else None
         self.mirror_of = (
-            (disc.mirror_table()[:, None] * n_actions + np.arange(n_actions)[::-1]).reshape(-1)
-            if self.mirror
-            else None
+            None
+            if table is None
+            else (table[:, None] * n_actions + np.arange(n_actions)[::-1]).reshape(-1)
         )
-        self.mirror_list = disc.mirror_table().tolist() if self.mirror else None
+        self.mirror_list = None if table is None else table.tolist()
         cols, _, edges32, weights = disc._compare_plan  # type: ignore[attr-defined]
         self.cols, self.edges32, self.weights = cols, edges32, weights * float(n_actions)
 
@@ -370,15 +371,18 @@ def _train_agents(
 
     busy = sum(load(i, 0) for i in range(n_slots))
 
-    def mirror_mask() -> Any:
-        """The slots whose agents learn mirrored transitions (None: no slot; a slice: all)."""
-        m = np.array([groups[agents[k].group].mirror if k != n else False for k in slot_agent])
-        return slice(None) if m.all() else m if m.any() else None
+    def slot_views() -> tuple[Any, np.ndarray]:
+        """What the loop reads per slot, redone whenever slots change agent or number.
 
-    pick = mirror_mask()
-    # flat_cols[i, j]: where, in the flattened (slots, 4) observations, slot i's j-th
-    # comparison reads its variable.
-    flat_cols = slot_cols + 4 * np.arange(n_slots)[:, None]
+        The slots whose agents learn mirrored transitions (None: no slot; a slice: all), and
+        ``flat_cols[i, j]``: where, in the flattened (slots, 4) observations, slot i's j-th
+        comparison reads its variable.
+        """
+        m = np.array([groups[agents[k].group].mirror if k != n else False for k in slot_agent])
+        pick = slice(None) if m.all() else m if m.any() else None
+        return pick, slot_cols + 4 * np.arange(len(slot_agent))[:, None]
+
+    pick, flat_cols = slot_views()
     columns: list[Any] = [None] * n_actions
     shifted = [flat_q[k:] for k in range(n_actions)]  # shifted[k][j] = flat_q[j + k]
     while busy:
@@ -430,8 +434,7 @@ def _train_agents(
             else:
                 begin(i, k, t)
         if changed:
-            pick = mirror_mask()
-            flat_cols = slot_cols + 4 * np.arange(len(slot_agent))[:, None]
+            pick, flat_cols = slot_views()
         if not queue and busy and 8 * busy <= 7 * len(slot_agent) and len(slot_agent) > 1:
             # An eighth of the slots idle, nobody waiting: the busy ones move to a smaller env.
             keep = np.array([i for i, k in enumerate(slot_agent) if k != n])
@@ -447,8 +450,7 @@ def _train_agents(
             base, row, began = base[keep], row[keep], began[keep]
             slot_alpha, slot_eps, slot_gamma = slot_alpha[keep], slot_eps[keep], slot_gamma[keep]
             slot_cols, slot_edges, slot_w = slot_cols[keep], slot_edges[keep], slot_w[keep]
-            pick = mirror_mask()
-            flat_cols = slot_cols + 4 * np.arange(len(slot_agent))[:, None]
+            pick, flat_cols = slot_views()
             ring = ring[keep]
     # The tail: each agent still training continues alone from where its slot stands.
     lone = gym.make(ENV_ID).unwrapped if busy else None
