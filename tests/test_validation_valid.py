@@ -310,3 +310,53 @@ VARIANTS = [
 )
 def test_validation_valid_variants_give_the_same_answer(canonical, variant):
     _same(canonical(), variant())
+
+
+def _outcome(call):
+    """``("ok", array)`` or ``("error", message)``: what a checked conversion gives."""
+    try:
+        return "ok", call()
+    except ValueError as err:
+        return "error", str(err)
+
+
+@pytest.mark.parametrize("value", [0.0, 0.25, 1.0, -0.5, 1.5, float("nan"), float("inf"), -1e300])
+@pytest.mark.parametrize(
+    ("finite", "low", "high"),
+    [(True, None, None), (True, 0.0, 1.0), (False, None, None), (False, 0.0, None)],
+)
+def test_validation_valid_a_python_float_is_checked_as_the_same_numpy_float(
+    value, finite, low, high
+):
+    """as_array's shortcut for one Python float agrees with its general path.
+
+    A training loop passes one every step; it must give the array, or the error message, that
+    the general path gives for the same numpy float.
+    """
+    from bellman.validation import as_array
+
+    got = _outcome(lambda: as_array(value, "alpha", finite=finite, low=low, high=high))
+    want = _outcome(lambda: as_array(np.float64(value), "alpha", finite=finite, low=low, high=high))
+    assert got[0] == want[0]
+    if got[0] == "ok":
+        assert got[1].dtype == np.float64 and got[1].shape == ()
+        assert_array_equal(got[1], want[1])
+    else:
+        assert got[1] == want[1]
+
+
+@pytest.mark.parametrize("value", [0, 3, 4, 5, 6, -1])
+def test_validation_valid_a_python_index_is_checked_as_the_same_numpy_index(value):
+    """as_index_array's shortcut for one valid Python int agrees with the general path.
+
+    The same index, or the same message naming the bad one.
+    """
+    from bellman.validation import as_index_array
+
+    got = _outcome(lambda: as_index_array(value, "state", 5))
+    want = _outcome(lambda: as_index_array(np.int64(value), "state", 5))
+    assert got[0] == want[0]
+    if got[0] == "ok":
+        assert got[1].dtype == np.int64 and got[1].shape == () and int(got[1]) == value
+    else:
+        assert got[1] == want[1]

@@ -168,6 +168,8 @@ def as_array(
     ``shape`` may hold ``None`` for an axis of any length; ``finite`` refuses NaN and infinity;
     ``low``/``high`` bound every entry (closed interval).
     """
+    if type(value) is float and ndim is None and shape is None:
+        return _scalar_array(value, name, finite=finite, low=low, high=high)
     dims = f"{ndim}-d " if ndim is not None else ""
     if shape is not None:
         dims = "shape (" + ", ".join("*" if s is None else str(s) for s in shape) + ") "
@@ -191,8 +193,29 @@ def as_array(
     return arr
 
 
+def _scalar_array(
+    value: float, name: str, *, finite: bool, low: float | None, high: float | None
+) -> np.ndarray:
+    """:func:`as_array` of one Python float, without the array round trip.
+
+    The same checks and messages: a training loop passes a scalar step size or reward every
+    step.
+    """
+    if finite and not math.isfinite(value):
+        raise ValueError(f"{name} must contain only finite numbers, got NaN or infinity")
+    if math.isnan(value):
+        raise ValueError(f"{name} must not contain NaN")
+    if low is not None and value < low:
+        raise ValueError(f"{name} must be >= {low:g} everywhere, got a minimum of {value:g}")
+    if high is not None and value > high:
+        raise ValueError(f"{name} must be <= {high:g} everywhere, got a maximum of {value:g}")
+    return np.array(value)
+
+
 def as_index_array(value: Any, name: str, size: int) -> np.ndarray:
     """An ``int64`` array of indices in ``[0, size)`` (integers only, never floats or bools)."""
+    if type(value) is int and 0 <= value < size:  # one valid Python index: no array round trip
+        return np.array(value, dtype=np.int64)
     expected = f"integer indices in [0, {size})"
     arr = _numeric_array(value, name, expected)
     if arr.dtype.kind not in "iu":

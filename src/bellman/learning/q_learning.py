@@ -100,6 +100,8 @@ def _check_table(q: Any, name: str = "q") -> np.ndarray:
 def _per_agent(value: Any, name: str, batch: tuple[int, ...], **bounds: Any) -> np.ndarray:
     """A finite float array broadcastable to the batch shape, as an array of that shape."""
     arr = as_array(value, name, **bounds)
+    if arr.shape == batch:
+        return arr
     try:
         return np.broadcast_to(arr, batch)
     except ValueError:
@@ -119,6 +121,8 @@ def _flags(value: Any, name: str, batch: tuple[int, ...]) -> np.ndarray:
     arr = np.asarray(value) if not isinstance(value, str | bytes) else None
     if arr is None or arr.dtype != np.bool_:
         raise fail(name, f"booleans (True/False) of the batch shape {batch}", value)
+    if arr.shape == batch:
+        return arr
     try:
         return np.broadcast_to(arr, batch)
     except ValueError:
