@@ -98,6 +98,9 @@ $(VENV_OK): requirements.lock pyproject.toml
 	$(VPY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
 	$(VPY) -m pip check
 	$(VPY) -m ipykernel install --sys-prefix --name $(KERNEL_NAME) --display-name "$(KERNEL_DISPLAY)" >/dev/null
+	@# matplotlib's font cache (in MPLCONFIGDIR, inside the venv) is built once here, not by the
+	@# first notebooks of a build, each of which would otherwise build it again at the same time.
+	$(VPY) -c 'import matplotlib.font_manager'
 	touch $@
 
 venv: $(VENV_OK) ## Create .venv from requirements.lock, with the `bellman` Jupyter kernel in it
