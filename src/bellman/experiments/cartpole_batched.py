@@ -267,21 +267,28 @@ def _train_agents(
     n_actions, n_u = 2, 4
     groups = [_Group(c, n_actions) for c in configs]
     # Flat tables: agent k's Q(s, a) at flat_q[offset[k] + s * A + a]; after them a scratch
-    # table, as large as the largest, that idle slots write into (never read as a result).
+    # table, as large as the largest (and A entries more), that idle slots and the reflected
+    # updates of agents without the mirror write into (never read as a result).
     sizes = [groups[a.group].size for a in agents]
     offset = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
     scratch = int(offset[-1])
-    flat_q = np.empty(scratch + max(sizes))
+    flat_q = np.empty(scratch + max(sizes) + n_actions)
     for k, a in enumerate(agents):
         flat_q[offset[k] : offset[k + 1]] = float(configs[a.group].q_init)
     flat_q[scratch:] = 0.0
     mirror_sa = None
     if any(g.mirror for g in groups):  # flat index of Q(s, a) -> that of Q(mirror(s), A-1-a)
-        mirror_sa = np.arange(flat_q.size, dtype=np.int64)  # (unused entries: themselves)
+        # Every slot makes the reflected update (one update of all slots costs less than
+        # picking the mirrored ones out): an agent without the mirror makes it in the scratch
+        # table, at its own (s, a) there, and so does an idle slot (scratch entries map to
+        # themselves).
+        mirror_sa = np.arange(flat_q.size, dtype=np.int64)
         for k, a in enumerate(agents):
             g = groups[a.group]
             if g.mirror:
                 mirror_sa[offset[k] : offset[k + 1]] = offset[k] + g.mirror_of
+            else:
+                mirror_sa[offset[k] : offset[k + 1]] = scratch + np.arange(g.size)
         # mirror_row[j] = mirror_sa[j + A - 1]: Q(s, 0) -> Q(mirror(s), 0)
         mirror_row = np.concatenate([mirror_sa[n_actions - 1 :], np.zeros(n_actions - 1, int)])
     alpha_tables: dict[tuple[Schedule, int], list[float]] = {}
@@ -315,17 +322,18 @@ def _train_agents(
     slot_alpha = np.zeros(n_slots)
     slot_eps = np.zeros(n_slots)
     slot_gamma = np.zeros(n_slots)
-    # Exploration uniforms: ring[i, t % B] holds slot i's A + 2 uniforms for step t. Every
+    # Exploration uniforms: ring[t % B, :, i] holds slot i's A + 2 uniforms for step t (one
+    # step's uniforms of all slots contiguous, as the kernel reads them). Every
     # B steps each busy slot draws the next B steps' worth from its agent's generator; an
     # agent that takes a slot in between draws what is left of the current B steps.
     block = ring_block(n_slots)
-    ring = np.zeros((n_slots, block, n_u))
+    ring = np.zeros((block, n_u, n_slots))
     t = 0
 
     def refill() -> None:
         for i, k in enumerate(slot_agent):
             if k != n:  # an idle slot keeps stale uniforms (its steps are not learned)
-                rngs[k].random(out=ring[i])
+                ring[:, :, i] = rngs[k].random((block, n_u))
 
     def begin(i: int, k: int, when: int) -> None:
         """Slot i starts agent k's next episode at step ``when``."""
@@ -360,7 +368,7 @@ def _train_agents(
         slot_edges[i, m:], slot_w[i, m:] = np.inf, 0.0
         r = when % block
         if r:  # the rest of this block now; the whole next block at its start
-            rngs[k].random(out=ring[i, r:])
+            ring[r:, :, i] = rngs[k].random((block - r, n_u))
         begin(i, k, when)
         return True
 
@@ -371,18 +379,18 @@ def _train_agents(
 
     busy = sum(load(i, 0) for i in range(n_slots))
 
-    def slot_views() -> tuple[Any, np.ndarray]:
+    def slot_views() -> tuple[bool, np.ndarray]:
         """What the loop reads per slot, redone whenever slots change agent or number.
 
-        The slots whose agents learn mirrored transitions (None: no slot; a slice: all), and
-        ``flat_cols[i, j]``: where, in the flattened (slots, 4) observations, slot i's j-th
-        comparison reads its variable.
+        Whether a busy slot's agent learns mirrored transitions, and ``flat_cols[i, j]``:
+        where, in the (slots, 4) observations flattened column by column (gymnasium returns
+        them so, a transposed copy of its state: ``ravel(order="F")`` is then a view), slot
+        i's j-th comparison reads its variable.
         """
-        m = np.array([groups[agents[k].group].mirror if k != n else False for k in slot_agent])
-        pick = slice(None) if m.all() else m if m.any() else None
-        return pick, slot_cols + 4 * np.arange(len(slot_agent))[:, None]
+        mirrored = any(groups[agents[k].group].mirror for k in slot_agent if k != n)
+        return mirrored, slot_cols * len(slot_agent) + np.arange(len(slot_agent))[:, None]
 
-    pick, flat_cols = slot_views()
+    mirrored, flat_cols = slot_views()
     columns: list[Any] = [None] * n_actions
     shifted = [flat_q[k:] for k in range(n_actions)]  # shifted[k][j] = flat_q[j + k]
     while busy:
@@ -390,12 +398,12 @@ def _train_agents(
             break  # the rest finish alone, below
         if t % block == 0:
             refill()
-        u = ring[:, t % block].T  # u[j] = the j-th uniform of every slot
+        u = ring[t % block]  # u[j] = the j-th uniform of every slot
         for k in range(n_actions):
             columns[k] = shifted[k][row]  # Q(S, k)
         action = _epsilon_greedy_kernel(columns, slot_eps, u)
         obs, reward, terminated, truncated, _ = env.step(action)
-        hits = obs.reshape(-1)[flat_cols] >= slot_edges
+        hits = obs.ravel(order="F")[flat_cols] >= slot_edges
         next_row = base + np.einsum("ij,ij->i", hits, slot_w).astype(np.int64)
         # Bootstrap unless the pole fell or the cart left: truncation at 500 is not an end.
         discount = np.where(terminated, 0.0, slot_gamma)
@@ -403,16 +411,15 @@ def _train_agents(
         _q_update_kernel(
             flat_q, sa, next_row, n_actions, reward, discount=discount, alpha=slot_alpha
         )
-        if pick is not None:  # the reflected transition, equally valid (odd dynamics)
-            m = pick
+        if mirrored:  # the reflected transition, equally valid (odd dynamics)
             _q_update_kernel(
                 flat_q,
-                mirror_sa[sa[m]],
-                mirror_row[next_row[m]],
+                mirror_sa[sa],
+                mirror_row[next_row],
                 n_actions,
-                reward[m],
-                discount=discount[m],
-                alpha=slot_alpha[m],
+                reward,
+                discount=discount,
+                alpha=slot_alpha,
             )
         row = next_row
         t += 1
@@ -434,7 +441,7 @@ def _train_agents(
             else:
                 begin(i, k, t)
         if changed:
-            pick, flat_cols = slot_views()
+            mirrored, flat_cols = slot_views()
         if not queue and busy and 8 * busy <= 7 * len(slot_agent) and len(slot_agent) > 1:
             # An eighth of the slots idle, nobody waiting: the busy ones move to a smaller env.
             keep = np.array([i for i, k in enumerate(slot_agent) if k != n])
@@ -450,8 +457,8 @@ def _train_agents(
             base, row, began = base[keep], row[keep], began[keep]
             slot_alpha, slot_eps, slot_gamma = slot_alpha[keep], slot_eps[keep], slot_gamma[keep]
             slot_cols, slot_edges, slot_w = slot_cols[keep], slot_edges[keep], slot_w[keep]
-            pick, flat_cols = slot_views()
-            ring = ring[keep]
+            mirrored, flat_cols = slot_views()
+            ring = ring[:, :, keep]
     # The tail: each agent still training continues alone from where its slot stands.
     lone = gym.make(ENV_ID).unwrapped if busy else None
     cut = int(inner.max_episode_steps)  # the vector env's truncation, which the tail goes on
@@ -460,7 +467,7 @@ def _train_agents(
             continue
         g = groups[agents[k].group]
         r = t % block
-        left = ring[i, r:].tolist() if r else []  # its uniforms already drawn for this block
+        left = ring[r:, :, i].tolist() if r else []  # its uniforms already drawn for this block
         table = flat_q[offset[k] : offset[k + 1]].reshape(g.n_states, n_actions)
         q_rows = table.tolist()
         _finish_alone(
