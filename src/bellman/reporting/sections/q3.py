@@ -152,7 +152,8 @@ def render(results: dict[str, Any]) -> dict[str, str]:
             "\\#cells above uniform",
         ],
         rows,
-        align="lrrrrrr",
+        # The policies' names wrap in their column: on one line the table is wider than the page.
+        align=r">{\raggedright\arraybackslash}p{4.3cm}rrrrrr",
     )
     rows = []
     for row in g["gamma_sweep"].values():
