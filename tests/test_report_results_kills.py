@@ -534,3 +534,24 @@ def test_report_lookup_on_a_view_reads_the_raw_data_without_logging():
     log.clear()
     got = lookup(rows, "0")
     assert type(got) is dict and got == {"x": 2} and log == []
+
+
+def test_report_view_a_slice_names_its_items_by_their_index_in_the_list():
+    # A slice keeps the list's key; its item i is the list's item start + i * step, and that
+    # is the index an error (or the read log) must name, not i.
+    log: list = []
+    v = view({"l": [10, 20, {"a": 1}, 40, 50]}, "r.json", log)
+    part = v["l"][1:4]
+    assert part == [20, {"a": 1}, 40] and part.path == "l"
+    assert part[0] == 20 and log[-1] == ("l[1]", 20)
+    assert part[-1] == 40 and log[-1] == ("l[3]", 40)
+    assert part[1].path == "l[2]"
+    with pytest.raises(MissingResultError, match=re.escape("missing key 'l[2].b'")):
+        part[1]["b"]
+    assert v["l"][::2][1:][1] == 50 and log[-1] == ("l[4]", 50)  # a slice of a slice
+    assert [x for x in v["l"][3:]] == [40, 50] and log[-2:] == [("l[3]", 40), ("l[4]", 50)]
+    message = (
+        "r.json: key 'l' has no item [3] (it is a slice, taken from the list there, of length 3)"
+    )
+    with pytest.raises(MissingResultError, match=_exact(message)):
+        part[3]

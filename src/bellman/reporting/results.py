@@ -290,25 +290,37 @@ class ResultsList(list, _View):
     """A results list whose items are checked views too; an index out of range names the key."""
 
     def __init__(
-        self, data: Sequence[Any], origin: str = "results", path: str = "", log=None
+        self,
+        data: Sequence[Any],
+        origin: str = "results",
+        path: str = "",
+        log=None,
+        indices: Sequence[int] | None = None,
     ) -> None:
         super().__init__(data)
         self.origin = origin
         self.path = path
         self.log = log
+        # A slice keeps the list's path; ``indices[i]`` is its item i's index in that list.
+        self.indices = indices
 
     def __getitem__(self, index: Any) -> Any:
         if isinstance(index, slice):
-            return ResultsList(super().__getitem__(index), self.origin, self.path, self.log)
+            where = range(len(self)) if self.indices is None else self.indices
+            return ResultsList(
+                super().__getitem__(index), self.origin, self.path, self.log, where[index]
+            )
         try:
             value = super().__getitem__(index)
         except (IndexError, TypeError):
+            what = "a list" if self.indices is None else "a slice, taken from the list there,"
             raise MissingResultError(
                 f"{self.origin}: key {self.path!r} has no item [{index!r}] "
-                f"(it is a list of length {len(self)})"
+                f"(it is {what} of length {len(self)})"
             ) from None
-        self._record(f"{self.path}[{index}]", value)
-        return _wrap(value, self.origin, f"{self.path}[{index}]", self.log)
+        here = f"{self.path}[{index if self.indices is None else self.indices[index]}]"
+        self._record(here, value)
+        return _wrap(value, self.origin, here, self.log)
 
     def __iter__(self) -> Iterator[Any]:
         for i in range(len(self)):
