@@ -81,6 +81,48 @@ def module_globs(selector: str) -> list[str]:
     )
 
 
+def source_globs(globs: list[str]) -> list[str]:
+    """The source files that mutant-name patterns from :func:`module_globs` come from.
+
+    ``bellman.learning.*`` -> ``src/bellman/learning/*``; ``bellman.mdp.*`` and
+    ``bellman.learning.td.x*`` -> the module's file (mutmut's ``only_mutate`` patterns).
+    """
+    out = []
+    for glob in globs:
+        rel = "src/" + glob.removesuffix(".*").removesuffix(".x*").replace(".", "/")
+        out.append(rel + "/*" if (ROOT / rel).is_dir() else rel + ".py")
+    return out
+
+
+def _drop_unmutated_copies(only: list[str]) -> None:
+    """Delete the plain copies, in ``mutants/``, of the source files this run mutates.
+
+    A run restricted to some modules copies every other file unmutated; mutmut takes a copy
+    newer than its source for an up-to-date mutated file, so a later run selecting that file
+    would find no mutant in it. A mutated copy has its ``.meta`` beside it; a plain one does not,
+    and is removed here so that mutmut generates the file's mutants.
+    """
+    for source in sorted(PACKAGE.rglob("*.py")):
+        rel = source.relative_to(ROOT).as_posix()
+        copy = ROOT / "mutants" / rel
+        if only and not any(fnmatch(rel, g) for g in only):
+            continue
+        if copy.is_file() and not copy.with_name(copy.name + ".meta").is_file():
+            copy.unlink()
+
+
+#: Runs mutmut with ``only_mutate`` (no command-line option sets it) = argv[1], comma-separated:
+#: mutants are generated for the selected modules only (minutes, not the 20 of a whole run).
+_LAUNCH = """\
+import sys
+from mutmut.configuration import config
+config().only_mutate[:] = [p for p in sys.argv[1].split(",") if p]
+sys.argv = ["mutmut", *sys.argv[2:]]
+from mutmut.__main__ import cli
+cli()
+"""
+
+
 def mutant_module(name: str) -> str:
     """``bellman.learning.td.x_f__mutmut_3`` -> ``bellman.learning.td``."""
     return name.split(".x", 1)[0] if ".x" in name else name.rsplit(".", 1)[0]
@@ -264,8 +306,17 @@ def main(argv: list[str] | None = None) -> int:
             if not globs:
                 print("no surviving or pending mutant to re-test")
         _link_venv()
-        cmd = [sys.executable, "-m", "mutmut", "run", "--max-children", str(args.jobs), *globs]
-        print("+", " ".join(cmd[:7]), "..." if len(cmd) > 7 else "", flush=True)
+        # Mutants are generated for the selected modules only (all when none is selected, or
+        # when re-testing survivors, whose files are generated already).
+        only = [] if args.survivors else source_globs(globs)
+        _drop_unmutated_copies(only)
+        run = ["run", "--max-children", str(args.jobs), *globs]
+        cmd = [sys.executable, "-c", _LAUNCH, ",".join(only), *run]
+        print(
+            f"+ mutmut {' '.join(run[:4])}{' ...' if len(run) > 4 else ''}"
+            f" (mutating {', '.join(only) or 'every module'})",
+            flush=True,
+        )
         if not (args.survivors and not globs):
             status = subprocess.run(cmd, check=False).returncode
     summary = summarise(load_verdicts())
