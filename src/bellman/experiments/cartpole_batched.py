@@ -708,6 +708,11 @@ def _serve_share() -> None:
     sys.stdout.buffer.flush()
 
 
+#: Set in the environment of a worker process of :func:`_run_in_processes`, which trains its
+#: share itself: a worker asked to start workers of its own refuses (no chain of processes).
+WORKER_ENV = "BELLMAN_CARTPOLE_WORKER"
+
+
 def _run_in_processes(
     configs: list[CartPoleConfig], workers: int, bar: Any, meanwhile: Callable[[], Any] | None
 ) -> list[CartPoleResult]:
@@ -717,6 +722,11 @@ def _run_in_processes(
     whose spawned children re-run the caller's ``__main__`` script, and whose forked ones
     copy a Jupyter kernel's threads unsafely); configs go in and results come back pickled.
     """
+    if os.environ.get(WORKER_ENV):
+        raise RuntimeError(
+            f"a CartPole worker process ({WORKER_ENV} is set) was asked to start worker "
+            "processes of its own; it trains its share itself"
+        )
     shares: list[list[CartPoleConfig]] = [[] for _ in range(workers)]
     where: list[list[int]] = [[] for _ in range(workers)]  # the config of each share entry
     for c_index, c in enumerate(configs):
@@ -727,7 +737,7 @@ def _run_in_processes(
                 shares[w].append(CartPoleConfig(**{**_fields(c), "seeds": seeds}))
     package_root = str(Path(bellman.__file__).resolve().parents[1])
     path = os.pathsep.join([package_root, os.environ.get("PYTHONPATH", "")])
-    env = {**os.environ, "PYTHONPATH": path}
+    env = {**os.environ, "PYTHONPATH": path, WORKER_ENV: "1"}
     code = "from bellman.experiments.cartpole_batched import _serve_share; _serve_share()"
     procs = []
     for share in shares:
