@@ -85,6 +85,11 @@ def test_sensitivity_cells_are_the_base_with_bins_alpha_seeds_and_budget_replace
             "Constant(value=0.2) (Constant)",
         ),
         (
+            {"alpha_options": "abc"},
+            "alpha_options must be a sequence of Schedule objects, got 'abc' (str)",
+        ),
+        ({"alpha_options": 5}, "alpha_options must be a sequence of Schedule objects, got 5 (int)"),
+        (
             {"alpha_options": [0.2]},
             "alpha_options must be a non-empty sequence of Schedule objects, got [0.2] (list)",
         ),
@@ -219,13 +224,22 @@ def test_worker_processes_import_this_package_first_and_keep_the_callers_path(mo
 
 def test_a_worker_reads_configs_and_writes_their_results(monkeypatch):
     # The worker's protocol, run in this process: pickled configs on stdin, the pickled
-    # run_many of them on stdout, the same bits as run_many here.
+    # run_many of them on stdout, the same bits as run_many here; and no progress bar of its
+    # own (its stderr is the parent's terminal, whose bar counts finished processes).
+    real_bar, shown = cb.progress_bar, []
+
+    def bar(*args, enabled, **kwargs):
+        shown.append(enabled)
+        return real_bar(*args, enabled=enabled, **kwargs)
+
+    monkeypatch.setattr(cb, "progress_bar", bar)
     configs = [TINY, cp.CartPoleConfig(**{**cp._fields(TINY), "seeds": (9,), "mirror": True})]
     stdin = SimpleNamespace(buffer=io.BytesIO(pickle.dumps(configs)))
     stdout = SimpleNamespace(buffer=io.BytesIO())
     monkeypatch.setattr(sys, "stdin", stdin)
     monkeypatch.setattr(sys, "stdout", stdout)
     cb._serve_share()
+    assert shown == [False]
     got = pickle.loads(stdout.buffer.getvalue())
     want = cb.run_many(configs, progress=False)
     assert len(got) == len(want) == 2

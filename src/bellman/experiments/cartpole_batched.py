@@ -704,7 +704,7 @@ def _serve_share() -> None:
     """A worker process of :func:`_run_in_processes`: configs in on stdin, results out."""
     configs = pickle.load(sys.stdin.buffer)
     out = run_many(configs, progress=False)
-    pickle.dump(out, sys.stdout.buffer, protocol=pickle.HIGHEST_PROTOCOL)
+    pickle.dump(out, sys.stdout.buffer)
     sys.stdout.buffer.flush()
 
 
@@ -739,24 +739,20 @@ def _run_in_processes(
     path = os.pathsep.join([package_root, os.environ.get("PYTHONPATH", "")])
     env = {**os.environ, "PYTHONPATH": path, WORKER_ENV: "1"}
     code = "from bellman.experiments.cartpole_batched import _serve_share; _serve_share()"
-    procs = []
-    for share in shares:
-        if not share:
-            procs.append(None)
-            continue
-        proc = subprocess.Popen(
-            [sys.executable, "-c", code], stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env
-        )
-        pickle.dump(share, proc.stdin, protocol=pickle.HIGHEST_PROTOCOL)
-        proc.stdin.close()
-        procs.append(proc)
+    procs = []  # (w, its process): a share is empty only when every config has <= w seeds
+    for w, share in enumerate(shares):
+        if share:
+            proc = subprocess.Popen(
+                [sys.executable, "-c", code], stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env
+            )
+            pickle.dump(share, proc.stdin)
+            proc.stdin.close()
+            procs.append((w, proc))
     seeds_of: list[list[Any]] = [[None] * len(c.seeds) for c in configs]
     try:
         if meanwhile is not None:
             meanwhile()
-        for w, proc in enumerate(procs):
-            if proc is None:
-                continue
+        for w, proc in procs:
             data = proc.stdout.read()
             if proc.wait() != 0:
                 raise RuntimeError(
@@ -768,8 +764,8 @@ def _run_in_processes(
             if bar is not None:
                 bar.update(1)
     finally:
-        for proc in procs:
-            if proc is not None and proc.poll() is None:
+        for _, proc in procs:
+            if proc.poll() is None:
                 proc.kill()
                 proc.wait()
     return [CartPoleResult(c, seeds) for c, seeds in zip(configs, seeds_of, strict=True)]
@@ -822,8 +818,9 @@ def sensitivity_configs(
     alpha_options = list(alpha_options)
     if not alpha_options or not all(isinstance(a, Schedule) for a in alpha_options):
         raise fail("alpha_options", "a non-empty sequence of Schedule objects", alpha_options)
-    seeds = as_int_sequence(seeds, "seeds", minimum=0, unique=True)
-    n_episodes = as_int(n_episodes, "n_episodes", minimum=1)
+    # Integers (a cell's seeds are computed from them); their range and uniqueness, and the
+    # budget, are checked by each cell's CartPoleConfig, with the same messages.
+    seeds = as_int_sequence(seeds, "seeds")
     return [
         [
             CartPoleConfig(
