@@ -6,7 +6,8 @@ quote ``S_1`` or ``V(S_1)`` instead of the terminal ``S_T`` and its value (check
 where the two differ), and batched n-step TD and offline lambda-return learners that keep
 updating a run after its episode ended (visible only when its last state's value has moved,
 here because the episode visited that state earlier: the batched forms accept such an
-episode, the plain ones refuse it) or index a batch of empty episodes.
+episode, the plain ones refuse it) or index a batch of empty episodes; the batched
+learners' refusals of a bad table or step sizes, and of an episode without rewards, in full.
 """
 
 from __future__ import annotations
@@ -94,3 +95,28 @@ def test_ec_batched_learners_leave_a_batch_of_empty_episodes_alone():
     V = np.array([[[1.0, 2.0, 0.0]], [[0.0, 3.0, 4.0]]])
     assert_array_equal(offline_lambda_return_batch(V.copy(), batch, 0.5, [0.5], 0.9), V)
     assert_array_equal(n_step_td_batch(V.copy(), batch, 2, [0.5], 0.9), V)
+
+
+def test_ec_batched_learners_name_a_bad_table_or_step_sizes():
+    batch = pad_episodes([Episode(states=[0, 1, 2], rewards=[0.0, 1.0])])
+    V = np.zeros((1, 1, 3))
+    for learn in (
+        lambda v, a: n_step_td_batch(v, batch, 1, a),
+        lambda v, a: offline_lambda_return_batch(v, batch, 0.5, a),
+    ):
+        _raises("V must contain only finite numbers, got NaN or infinity", learn,
+                [[[0.0, np.nan, 0.0]]], [0.5])  # fmt: skip
+        # step sizes must be one axis (A,): a column of them is refused as such
+        _raises("alphas must be a 1-d array of numbers, got [[0.5]] (list)", learn, V, [[0.5]])
+        _raises("alphas must be a 1-d array of numbers, got 'x' (str)", learn, V, "x")
+
+
+def test_ec_pad_episodes_refuses_an_episode_without_rewards():
+    from types import SimpleNamespace
+
+    for ep in (SimpleNamespace(states=[0, 1]), SimpleNamespace(rewards=[1.0])):
+        with pytest.raises(ValueError) as info:
+            pad_episodes([Episode(states=[0, 1], rewards=[1.0]), ep])
+        assert str(info.value) == (
+            f"episodes[1] must be an episode with states and rewards, got {ep!r} (SimpleNamespace)"
+        )

@@ -1,4 +1,4 @@
-"""Q7: every parameter of every decaying schedule is stored checked, and refused by its name.
+"""Q7: every parameter of every schedule is stored checked, and refused by its name.
 
 Written against the mutants of ``bellman.learning.schedules`` that the first measured run let
 survive: a ``__post_init__`` that checks a parameter but stores it under another name (leaving
@@ -12,7 +12,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bellman.learning.schedules import ExponentialDecay, InverseTimeDecay, LogarithmicDecay
+from bellman.learning.schedules import (
+    Constant,
+    ExponentialDecay,
+    InverseTimeDecay,
+    LogarithmicDecay,
+)
 
 UNIT = "a finite number in [0, 1]"
 
@@ -27,6 +32,12 @@ def _floats(sched, **want):
     for name, value in want.items():
         got = getattr(sched, name)
         assert type(got) is float and got == value, (name, got)
+
+
+def test_q7_constant_stores_a_python_float():
+    _floats(Constant(value=1), value=1.0)
+    _floats(Constant(value=np.float32(0.25)), value=0.25)
+    assert type(Constant(value=0).to_dict()["value"]) is float
 
 
 def test_q7_exponential_decay_stores_python_floats():
