@@ -166,3 +166,32 @@ def test_q7_hyperparameters_are_integers_below_a_million_else_six_digits():
     assert q7.num(25.0) == "25" and q7.num(999999) == "999\\,999" and q7.num(-3) == "-3"
     assert q7.num(1e6) == "1e+06"  # a million is not below a million
     assert q7.num(0.99) == "0.99" and q7.num(1 / 3) == "0.333333"
+
+
+def test_q7_schedules_are_written_as_their_formulas():
+    from bellman.learning.schedules import (
+        ExponentialDecay,
+        InverseTimeDecay,
+        LinearDecay,
+        LogarithmicDecay,
+    )
+
+    tex = q7.schedule_tex
+    assert tex(Constant(0.25).to_dict()) == "0.25"
+    assert tex(LinearDecay(start=1.0, end=0.05, steps=200).to_dict()) == (
+        r"\max\bigl(0.05,\ 1 + (0.05 - 1)\,t/200\bigr)"
+    )
+    assert tex(ExponentialDecay(start=0.5, rate=0.99, minimum=0.01).to_dict()) == (
+        r"\max(0.01,\ 0.5\cdot 0.99^{t})"
+    )
+    assert tex(LogarithmicDecay(minimum=0.1, ratio=25.0, start=0.8).to_dict()) == (
+        r"\max\bigl(0.1,\ \min\bigl(0.8,\ 1 - \log_{10}\tfrac{t+1}{25}\bigr)\bigr)"
+    )
+    assert tex(InverseTimeDecay(start=0.5, scale=100.0, power=0.75).to_dict()) == (
+        r"0.5/(1 + t/100)^{0.75}"
+    )
+    assert tex(InverseTimeDecay(start=0.5, scale=100.0, power=0.75, minimum=0.02).to_dict()) == (
+        r"\max(0.02,\ 0.5/(1 + t/100)^{0.75})"
+    )
+    with pytest.raises(ValueError, match=r"^unknown schedule kind 'cosine'$"):
+        tex({"kind": "cosine"})
