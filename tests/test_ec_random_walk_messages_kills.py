@@ -126,3 +126,14 @@ def test_ec_episode_refusals_in_full():
     ep = Episode(states=states, rewards=[2.0])
     states[0] = 3  # the caller's array changes, the episode does not
     assert ep.states[0] == 0
+
+
+def test_ec_episode_of_2d_states_is_refused():
+    from bellman.envs.random_walk import Episode
+
+    with pytest.raises(ValueError) as info:
+        Episode(states=[[0], [1], [2]], rewards=[0.0, 1.0])
+    assert (
+        str(info.value)
+        == "an episode needs T + 1 states and T rewards, got (3, 1) states and (2,) rewards"
+    )
