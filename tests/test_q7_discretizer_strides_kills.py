@@ -43,3 +43,16 @@ def test_q7_discretizer_tables_are_read_only():
     d = CartPoleDiscretizer(bins=(1, 2, 3, 4), low=(0, -1, -1, -1), high=(0, 1, 1, 1))
     assert not d._edge_table.flags.writeable
     assert not d._strides.flags.writeable
+
+
+def test_q7_discretizer_names_a_bad_low_bound():
+    import pytest
+
+    for low, message in (
+        ([0, "a", 0, 0], "low[1] must be a finite number, got 'a' (str)"),
+        ("abcd", "low must be a sequence of numbers, got 'abcd' (str)"),
+        ([0, 0, float("nan"), 0], "low[2] must be a finite number, got nan (float)"),
+    ):
+        with pytest.raises(ValueError) as info:
+            CartPoleDiscretizer(bins=(1, 1, 2, 2), low=low, high=(1, 1, 1, 1))
+        assert str(info.value) == message
