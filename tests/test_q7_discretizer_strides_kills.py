@@ -56,3 +56,10 @@ def test_q7_discretizer_names_a_bad_low_bound():
         with pytest.raises(ValueError) as info:
             CartPoleDiscretizer(bins=(1, 1, 2, 2), low=low, high=(1, 1, 1, 1))
         assert str(info.value) == message
+
+
+def test_q7_discretizer_stores_bins_as_a_tuple_of_ints():
+    d = CartPoleDiscretizer(bins=[1, np.int64(2), 3, 4], low=(0, -1, -1, -1), high=(0, 1, 1, 1))
+    assert d.bins == (1, 2, 3, 4) and type(d.bins) is tuple
+    assert all(type(b) is int for b in d.bins)
+    assert d.to_dict()["bins"] == [1, 2, 3, 4]
