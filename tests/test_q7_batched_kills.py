@@ -262,3 +262,103 @@ def test_a_worker_process_never_starts_workers_of_its_own(monkeypatch):
         "a CartPole worker process (BELLMAN_CARTPOLE_WORKER is set) was asked to start worker "
         "processes of its own; it trains its share itself"
     )
+
+
+# --- evaluation and the solve statistics ---------------------------------------------------------
+
+
+def _balancing_table(disc):
+    """A table whose greedy policy pushes toward where the pole is going (theta + theta'/2).
+
+    Each state's action is the majority of that rule over random observations falling in it;
+    it holds the pole for all 500 frames from CartPole's starts, so the time limit is reached.
+    """
+    rng = np.random.default_rng(0)
+    obs = rng.uniform([-1, -1, -0.2, -2], [1, 1, 0.2, 2], size=(4000, 4)).astype(np.float32)
+    votes = np.zeros((disc.n_states, 2))
+    for o in obs:
+        votes[disc(o), int(o[2] + 0.5 * o[3] > 0)] += 1
+    return votes / np.maximum(votes.sum(axis=1, keepdims=True), 1)
+
+
+def test_batched_evaluation_equals_the_scalar_one_at_the_time_limit_and_at_a_fall():
+    # A fast stand-in for the exhaustive comparison that mutation runs leave out: one policy
+    # lasting the 500 frames (the cut must come after exactly 500), one falling at once.
+    disc = cp.CartPoleConfig(bins=(1, 1, 6, 12)).discretizer()
+    good = _balancing_table(disc)
+    tables = np.stack([good, np.zeros_like(good)])
+    seeds = [0, 1, 2]
+    got = cb.evaluate_batched(tables, disc, seeds)
+    want = np.stack([cp.evaluate(t, disc, seeds) for t in tables])
+    assert got.dtype == np.int64 and got.shape == (2, 3)
+    assert_array_equal(got, want)
+    assert (got[0] == 500).all() and (got[1] < 20).all()
+    assert_array_equal(cb.evaluate_batched(tables, disc, []), np.zeros((2, 0), dtype=np.int64))
+
+
+def test_evaluated_agents_carry_their_solve_statistics():
+    # _evaluated on hand-made training results: episodes_to_solve is the first episode count
+    # whose trailing window meets the bar, env_steps_to_solve the frames up to it; without
+    # evaluation episodes each agent's eval_frames is an empty int64 array.
+    window = cp.SOLVED_WINDOW
+    cfg = cp.CartPoleConfig(**{**cp._fields(TINY), "eval_episodes": 0})
+    q = np.zeros((cfg.discretizer().n_states, 2))
+    solved = cp.TrainResult(3, q + 1.0, np.array([10] + [500] * window, dtype=np.int64))
+    unsolved = cp.TrainResult(5, q, np.array([10, 20], dtype=np.int64))
+    out = cb._evaluated(cfg, [solved, unsolved])
+    assert out.config == cfg
+    a, b = out.seeds
+    # after `window` episodes the window's mean is (10 + 500 (window - 1)) / window >= 475
+    assert (10 + 500 * (window - 1)) / window >= cp.SOLVED_THRESHOLD
+    assert (a.seed, a.episodes_to_solve) == (3, window)
+    assert a.env_steps_to_solve == 10 + 500 * (window - 1)
+    assert (b.seed, b.episodes_to_solve, b.env_steps_to_solve) == (5, None, None)
+    assert_array_equal(a.q, q + 1.0) and a.q is solved.q
+    assert_array_equal(a.frames, solved.frames)
+    for s in (a, b):
+        assert s.eval_frames.dtype == np.int64 and s.eval_frames.shape == (0,)
+
+
+def test_starting_states_are_set_as_a_reset_would_leave_them():
+    # _set_states puts every sub-environment at its start, its episode clock at 0 and its
+    # autoreset flag down, and returns what reset would have observed (float32).
+    env = cb._make_vec_env(3)
+    env.reset(seed=0)
+    env.step(np.ones(3, dtype=np.int64))  # move the clock and the states on
+    starts = cb.initial_states([4, 5, 6])
+    obs = cb._set_states(env, starts)
+    inner = env.unwrapped
+    assert obs.dtype == np.float32 and obs.shape == (3, 4)
+    assert_array_equal(obs, starts.astype(np.float32))
+    assert inner.state.dtype == np.float64 and inner.state.flags.c_contiguous
+    assert_array_equal(inner.state, starts.T)
+    assert_array_equal(inner.steps, [0, 0, 0])
+    assert not inner.prev_done.any()
+    env.close()
+
+
+def test_evaluation_and_starting_states_refuse_bad_input_in_full():
+    disc = TINY.discretizer()
+    tables = np.zeros((1, disc.n_states, 2))
+    _raises(
+        "discretizer must be a CartPoleDiscretizer, got 'd' (str)",
+        cb.evaluate_batched,
+        tables,
+        "d",
+        [1],
+    )
+    _raises(
+        "seeds[1] must be an integer >= 0, got -1 (int)", cb.evaluate_batched, tables, disc, [1, -1]
+    )
+    _raises("seeds[0] must be an integer >= 0, got -2 (int)", cb.initial_states, [-2])
+    # no seed is no episode, and seed 0 is a seed
+    assert cb.initial_states([]).shape == (0, 4)
+    assert_array_equal(
+        cb.evaluate_batched(np.zeros((0, disc.n_states, 2)), disc, [0]),
+        np.zeros((0, 1), dtype=np.int64),
+    )
+    start = cb.initial_states([0])
+    env = cp._make_env()
+    obs, _ = env.reset(seed=0)
+    assert_array_equal(start[0].astype(np.float32), obs)
+    env.close()
