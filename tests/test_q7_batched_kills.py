@@ -293,6 +293,7 @@ def test_batched_evaluation_equals_the_scalar_one_at_the_time_limit_and_at_a_fal
     assert got.dtype == np.int64 and got.shape == (2, 3)
     assert_array_equal(got, want)
     assert (got[0] == 500).all() and (got[1] < 20).all()
+    assert_array_equal(cb.evaluate_batched(tables[:1], disc, [2]), [[500]])  # one episode
     assert_array_equal(cb.evaluate_batched(tables, disc, []), np.zeros((2, 0), dtype=np.int64))
 
 
@@ -351,6 +352,11 @@ def test_evaluation_and_starting_states_refuse_bad_input_in_full():
         "seeds[1] must be an integer >= 0, got -1 (int)", cb.evaluate_batched, tables, disc, [1, -1]
     )
     _raises("seeds[0] must be an integer >= 0, got -2 (int)", cb.initial_states, [-2])
+    # with no agent there is nothing to run, and a bad seed is still refused
+    no_agent = np.zeros((0, disc.n_states, 2))
+    _raises(
+        "seeds[0] must be an integer >= 0, got -1 (int)", cb.evaluate_batched, no_agent, disc, [-1]
+    )
     # no seed is no episode, and seed 0 is a seed
     assert cb.initial_states([]).shape == (0, 4)
     assert_array_equal(
