@@ -7,6 +7,7 @@ hand-computable configurations several test files share.
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from bellman.experiments.cartpole import CartPoleConfig
 from bellman.learning.schedules import Constant
@@ -109,3 +110,10 @@ class StubGenerator(np.random.Generator):
     def random(self, size=None, dtype=np.float64, out=None):  # noqa: D102
         self.sizes.append(tuple(np.atleast_1d(size)))
         return self.values.reshape(size)
+
+
+def raises_exactly(message: str, fn, *args, exc: type[Exception] = ValueError, **kwargs) -> None:
+    """``fn(*args, **kwargs)`` raises ``exc`` whose message is exactly ``message``."""
+    with pytest.raises(exc) as info:
+        fn(*args, **kwargs)
+    assert str(info.value) == message

@@ -23,12 +23,7 @@ from bellman.envs.random_walk import (
     five_state_walk,
     nineteen_state_walk,
 )
-
-
-def _raises(message, fn, *args, **kwargs):
-    with pytest.raises(ValueError) as info:
-        fn(*args, **kwargs)
-    assert str(info.value) == message
+from helpers import raises_exactly as _raises
 
 
 def _reference_episode(walk, rng, start):

@@ -19,12 +19,7 @@ from bellman.learning.returns import (
     monte_carlo_return,
     n_step_return,
 )
-
-
-def _raises(message, fn, *args, **kwargs):
-    with pytest.raises(ValueError) as info:
-        fn(*args, **kwargs)
-    assert str(info.value) == message
+from helpers import raises_exactly as _raises
 
 
 def test_ec_return_refusals_in_full():

@@ -36,14 +36,9 @@ from bellman.learning.td import (
     offline_lambda_return_episode,
     pad_episodes,
 )
+from helpers import raises_exactly as _raises
 
 THREE = [-0.5, 0.0, 0.5]  # v_pi of the 3-state walk paying -1 / +1: 2 (s + 1) / 4 - 1
-
-
-def _raises(message: str, fn, *args, **kwargs) -> None:
-    with pytest.raises(ValueError) as info:
-        fn(*args, **kwargs)
-    assert str(info.value) == message
 
 
 # --- configurations --------------------------------------------------------------------------

@@ -23,12 +23,7 @@ from bellman.learning.td import (
     offline_lambda_return_batch,
     pad_episodes,
 )
-
-
-def _raises(message, fn, *args):
-    with pytest.raises(ValueError) as info:
-        fn(*args)
-    assert str(info.value) == message
+from helpers import raises_exactly as _raises
 
 
 def _td0(values, states, rewards):

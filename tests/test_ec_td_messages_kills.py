@@ -24,14 +24,9 @@ from bellman.learning.td import (
     td0_episode,
     td_lambda_episode,
 )
+from helpers import raises_exactly as _raises
 
 V = np.zeros(4)  # states 0..2, terminal 3
-
-
-def _raises(message, fn, *args, **kwargs):
-    with pytest.raises(ValueError) as info:
-        fn(*args, **kwargs)
-    assert str(info.value) == message
 
 
 def test_ec_plain_learners_refuse_bad_episodes_in_full():

@@ -25,18 +25,13 @@ from bellman.mdp import (
     r_pi,
     uniform_policy,
 )
+from helpers import raises_exactly as _raises
 from kills_fixtures import episodic, two_state
 
 
 def _f(x):
     """How the messages quote a numpy scalar (``repr``: ``np.float64(x)`` on numpy 2)."""
     return repr(np.float64(x))
-
-
-def _raises(message, fn, *args, **kwargs):
-    with pytest.raises(ValueError) as info:
-        fn(*args, **kwargs)
-    assert str(info.value) == message
 
 
 def test_q2_gamma_messages_and_bounds():

@@ -39,6 +39,7 @@ from bellman.planning import (
     value_iteration,
 )
 from bellman.planning_fast import deterministic_tables, policy_evaluation_sparse
+from helpers import raises_exactly as _raises
 from kills_fixtures import two_state
 
 PI = np.full((2, 2), 0.5)
@@ -66,12 +67,6 @@ NOT_AN_MDP = [
     ("deterministic_tables", deterministic_tables),
     ("policy_evaluation_sparse", lambda x: policy_evaluation_sparse(x, PI)),
 ]
-
-
-def _raises(message, fn, *args, **kwargs):
-    with pytest.raises(ValueError) as info:
-        fn(*args, **kwargs)
-    assert str(info.value) == message
 
 
 @pytest.mark.parametrize(("where", "call"), NOT_AN_MDP, ids=[w for w, _ in NOT_AN_MDP])

@@ -16,13 +16,8 @@ import scipy.sparse as sp
 from numpy.testing import assert_array_equal
 
 from bellman.mdp import FiniteMDP, improper_states, max_expected_steps, uniform_policy
+from helpers import raises_exactly as _raises
 from kills_fixtures import two_state
-
-
-def _raises(message, fn, *args, **kwargs):
-    with pytest.raises(ValueError) as info:
-        fn(*args, **kwargs)
-    assert str(info.value) == message
 
 
 def _ladder_with_stored_zero():

@@ -35,14 +35,9 @@ from bellman.mdp import (
     require_termination,
     uniform_policy,
 )
+from helpers import raises_exactly as _raises
 from kills_fixtures import episodic, two_state
 from kills_fixtures_episodic import ladder, one_step, proper
-
-
-def _raises(message, fn, *args, **kwargs):
-    with pytest.raises(ValueError) as info:
-        fn(*args, **kwargs)
-    assert str(info.value) == message
 
 
 @pytest.mark.parametrize("sparse", [False, True])

@@ -9,18 +9,12 @@ Python ints), a model is sparse by default exactly when the grid has more than 2
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 from bellman.envs.gridworld import Gridworld
+from helpers import raises_exactly as _raises
 
 G = Gridworld()
 CELL = "cell must be a (row, col) cell of two integers inside the 5x5 grid, got "
-
-
-def _raises(message, fn, *args, **kwargs):
-    with pytest.raises(ValueError) as info:
-        fn(*args, **kwargs)
-    assert str(info.value) == message
 
 
 def test_q3_cells_as_lists_and_integer_arrays():

@@ -12,12 +12,7 @@ import pytest
 from numpy.testing import assert_array_equal
 
 from bellman.envs.gridworld import ACTIONS, Gridworld
-
-
-def _raises(message, fn, *args, **kwargs):
-    with pytest.raises(ValueError) as info:
-        fn(*args, **kwargs)
-    assert str(info.value) == message
+from helpers import raises_exactly as _raises
 
 
 def test_q3_construction_messages():

@@ -25,15 +25,10 @@ from bellman.experiments.policy_evaluation import (
     toward_a_policy,
 )
 from bellman.mdp import FiniteMDP, deterministic_policy, uniform_policy
+from helpers import raises_exactly as _raises
 
 UNIFORM = {"north": 0.25, "south": 0.25, "east": 0.25, "west": 0.25}
 PROBS = {"north": 0.4, "south": 0.2, "east": 0.3, "west": 0.1}
-
-
-def _raises(message: str, fn, *args, **kwargs) -> None:
-    with pytest.raises(ValueError) as info:
-        fn(*args, **kwargs)
-    assert str(info.value) == message
 
 
 def _expectation(world: Gridworld, probs: dict, gamma: float, grid) -> np.ndarray:

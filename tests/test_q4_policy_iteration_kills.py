@@ -27,6 +27,7 @@ from bellman.planning import (
     policy_iteration,
     q_from_v,
 )
+from helpers import raises_exactly as _raises
 from kills_fixtures import two_state
 
 V_CHAIN = [4.58, 6.2, 8.0, 10.0]
@@ -41,12 +42,6 @@ def _chain(gamma=0.9):
         R[s, 1] = -1.0
     R[3, 1] = 1.0
     return FiniteMDP(P, R, gamma, ("rest", "walk"))
-
-
-def _raises(message, fn, *args, **kwargs):
-    with pytest.raises(ValueError) as info:
-        fn(*args, **kwargs)
-    assert str(info.value) == message
 
 
 @pytest.mark.parametrize("method", ["dense", "sparse", "auto"])

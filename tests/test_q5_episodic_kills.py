@@ -27,16 +27,11 @@ from bellman.planning import (
     policy_iteration,
     value_iteration,
 )
+from helpers import raises_exactly as _raises
 from kills_fixtures import episodic, two_state
 from kills_fixtures_episodic import proper
 
 AB = np.array([[1.0, 0.0], [0.0, 1.0], [1.0, 0.0]])
-
-
-def _raises(message, fn, *args, **kwargs):
-    with pytest.raises(ValueError) as info:
-        fn(*args, **kwargs)
-    assert str(info.value) == message
 
 
 @pytest.mark.parametrize("sparse", [False, True])

@@ -24,13 +24,8 @@ from bellman.planning import (
     q_from_v,
     value_iteration,
 )
+from helpers import raises_exactly as _raises
 from kills_fixtures import episodic, two_state
-
-
-def _raises(message, fn, *args, **kwargs):
-    with pytest.raises(ValueError) as info:
-        fn(*args, **kwargs)
-    assert str(info.value) == message
 
 
 def test_q5_value_iteration_gives_up_with_the_count_and_the_residual():

@@ -14,12 +14,7 @@ from numpy.testing import assert_allclose
 
 from bellman.envs.gridworld import Gridworld
 from bellman.experiments.scale import MEASURES, ScaleConfig, dense_lu_work, growth_exponent, run
-
-
-def _raises(message: str, fn, *args, **kwargs) -> None:
-    with pytest.raises(ValueError) as info:
-        fn(*args, **kwargs)
-    assert str(info.value) == message
+from helpers import raises_exactly as _raises
 
 
 def test_q5_scale_config_record_and_messages():

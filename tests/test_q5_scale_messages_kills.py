@@ -22,13 +22,8 @@ from bellman.planning_fast import (
     policy_evaluation_sparse,
     value_iteration_deterministic,
 )
+from helpers import raises_exactly as _raises
 from kills_fixtures import episodic, two_state
-
-
-def _raises(message, fn, *args, **kwargs):
-    with pytest.raises(ValueError) as info:
-        fn(*args, **kwargs)
-    assert str(info.value) == message
 
 
 def test_q5_table_messages():

@@ -22,15 +22,10 @@ from bellman.experiments.optimal_gridworld import (
     vi_errors,
 )
 from bellman.planning import value_iteration
+from helpers import raises_exactly as _raises
 
 G = 0.9
 V_A = 10.0 / (1.0 - G**5)
-
-
-def _raises(message: str, fn, *args, **kwargs) -> None:
-    with pytest.raises(ValueError) as info:
-        fn(*args, **kwargs)
-    assert str(info.value) == message
 
 
 def _board(interpretation: str) -> Gridworld:

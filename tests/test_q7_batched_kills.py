@@ -24,13 +24,7 @@ import bellman
 import bellman.experiments.cartpole as cp
 import bellman.experiments.cartpole_batched as cb
 from bellman.learning.schedules import Constant, LinearDecay
-
-
-def _raises(message, fn, *args, **kwargs):
-    with pytest.raises(ValueError) as info:
-        fn(*args, **kwargs)
-    assert str(info.value) == message
-
+from helpers import raises_exactly as _raises
 
 #: A small setup: one-bin cart variables, 4 x 4 pole bins, a handful of short episodes.
 TINY = cp.CartPoleConfig(bins=(1, 1, 4, 4), n_episodes=4, seeds=(3, 5), eval_episodes=2)

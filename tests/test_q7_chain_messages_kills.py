@@ -9,16 +9,10 @@ in full.
 from __future__ import annotations
 
 import numpy as np
-import pytest
 from numpy.testing import assert_array_equal
 
 from bellman.envs.chain import LEFT, RIGHT, ChainEnv, chain_mdp, state_names
-
-
-def _raises(message, fn, *args, exc=ValueError, **kwargs):
-    with pytest.raises(exc) as info:
-        fn(*args, **kwargs)
-    assert str(info.value) == message
+from helpers import raises_exactly as _raises
 
 
 def _at(env, s):

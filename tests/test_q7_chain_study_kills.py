@@ -20,6 +20,7 @@ from numpy.testing import assert_allclose, assert_array_equal
 from bellman.envs.chain import LEFT, RIGHT
 from bellman.experiments.chain import ChainConfig, ChainResult, ChainRun, run, train
 from bellman.learning.schedules import Constant, InverseTimeDecay
+from helpers import raises_exactly as _raises
 
 
 class _Terminal(io.StringIO):
@@ -27,12 +28,6 @@ class _Terminal(io.StringIO):
 
     def isatty(self) -> bool:
         return True
-
-
-def _raises(message: str, fn, *args, **kwargs) -> None:
-    with pytest.raises(ValueError) as info:
-        fn(*args, **kwargs)
-    assert str(info.value) == message
 
 
 # --- the configuration -----------------------------------------------------------------------

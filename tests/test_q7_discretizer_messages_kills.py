@@ -23,14 +23,9 @@ from bellman.envs.cartpole import (
     CartPoleDiscretizer,
     _float32_at_or_above,
 )
+from helpers import raises_exactly as _raises
 
 D = CartPoleDiscretizer(bins=(1, 2, 3, 1), low=(0, -1, -0.3, 0), high=(0, 1, 0.3, 0))
-
-
-def _raises(message, fn, *args, **kwargs):
-    with pytest.raises(ValueError) as info:
-        fn(*args, **kwargs)
-    assert str(info.value) == message
 
 
 def test_q7_discretizer_constants_and_record():

@@ -13,14 +13,9 @@ import pytest
 from numpy.testing import assert_array_equal
 
 from bellman.learning.q_learning import epsilon_greedy, greedy_actions, q_learning_update
+from helpers import raises_exactly as _raises
 
 Q = np.array([[1.0, 2.0], [4.0, 3.0]])
-
-
-def _raises(message, fn, *args, **kwargs):
-    with pytest.raises(ValueError) as info:
-        fn(*args, **kwargs)
-    assert str(info.value) == message
 
 
 def upd(q, s=0, a=0, r=1.0, s2=1, term=False, alpha=0.5, gamma=0.9, **kw):

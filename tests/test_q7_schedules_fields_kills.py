@@ -10,7 +10,6 @@ wrong parameter). The fields must come back as Python floats whatever number typ
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 from bellman.learning.schedules import (
     Constant,
@@ -18,14 +17,9 @@ from bellman.learning.schedules import (
     InverseTimeDecay,
     LogarithmicDecay,
 )
+from helpers import raises_exactly as _raises
 
 UNIT = "a finite number in [0, 1]"
-
-
-def _raises(message, fn, **kwargs):
-    with pytest.raises(ValueError) as info:
-        fn(**kwargs)
-    assert str(info.value) == message
 
 
 def _floats(sched, **want):

@@ -23,12 +23,7 @@ from bellman.learning.schedules import (
     LogarithmicDecay,
     from_dict,
 )
-
-
-def _raises(message, fn, *args, **kwargs):
-    with pytest.raises(ValueError) as info:
-        fn(*args, **kwargs)
-    assert str(info.value) == message
+from helpers import raises_exactly as _raises
 
 
 def test_q7_one_step_is_a_float_and_an_array_of_steps_an_array():
