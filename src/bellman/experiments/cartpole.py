@@ -329,7 +329,7 @@ class _SolvedWindow:
         self.total += f
         if len(frames) > self.window:
             self.total -= frames[-self.window - 1]
-        return len(frames) >= self.window and self.total >= self.bar
+        return self.solved
 
     @property
     def solved(self) -> bool:
