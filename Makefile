@@ -194,9 +194,12 @@ test: $(VENV_OK) ## Run every test; ends with one line per homework question
 # SURVIVORS=1 re-tests only the survivors (and mutants no test covered) of MODULE.
 MODULE ?=
 SURVIVORS ?=
+# SAMPLE=N tests a seeded random sample of N mutants per layer (or per MODULE); SEED=S picks it.
+SAMPLE ?=
+SEED ?= 0
 mutation: $(VENV_OK) ## Mutation testing with mutmut (MODULE=learning, learning/td, envs...); kill rates per module and layer
 	@$(VPY) -c 'import mutmut' 2>/dev/null || { echo "ERROR: mutmut is missing from .venv; it is in the dev extra (pip install 'mutmut==3.8.1')"; exit 1; }
-	nice -n 19 $(VPY) tools/mutation_run.py --jobs $(JOBS) $(if $(SURVIVORS),--survivors,) $(MODULE)
+	nice -n 19 $(VPY) tools/mutation_run.py --jobs $(JOBS) $(if $(SURVIVORS),--survivors,) $(if $(SAMPLE),--sample $(SAMPLE) --seed $(SEED),) $(MODULE)
 
 lint: $(VENV_OK) ## ruff check and format check of src, tests and notebooks; notebooks without outputs
 	$(VPY) -m ruff check src tests benchmarks notebooks tools

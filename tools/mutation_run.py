@@ -12,6 +12,14 @@
 test: the cheap way to see what new tests kill. ``--summary`` only prints the
 summary of the verdicts on record.
 
+``--sample N [--seed S]`` tests a simple random sample of N mutants of each MODULE (each layer
+when none is given; every mutant of a MODULE that has N or fewer) instead of all of them: a
+full run of the package's ~25,000 mutants takes many hours on two cores, a sample of a few
+hundred per layer under an hour, and its kill rate estimates the layer's with a 95% Wilson
+interval (scipy's ``binomtest``). The mutants are generated first, the sample is drawn from
+their sorted names with ``random.Random(S)`` (so one seed on one source gives one sample) and
+recorded in ``build/mutation/sample.json``; the summary then adds the sample's table.
+
 The summary (printed, and written to ``build/mutation/summary.md`` and ``summary.json``) gives
 per module and per layer the mutants killed, timed out (over the CPU-time limit; counted as
 killed, as mutmut does), survived, and not covered by any test, and the kill rate
@@ -26,12 +34,15 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import random
 import re
 import subprocess
 import sys
 from collections import defaultdict
 from fnmatch import fnmatch
 from pathlib import Path
+
+from scipy.stats import binomtest
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "src" / "bellman"
@@ -128,6 +139,55 @@ def mutant_module(name: str) -> str:
     return name.split(".x", 1)[0] if ".x" in name else name.rsplit(".", 1)[0]
 
 
+#: Generates the mutants of the modules in argv[1] (comma-separated ``only_mutate`` patterns)
+#: with argv[2] processes, as ``mutmut run`` does before it tests them, and stops there: the
+#: sample is drawn from the names this writes into the ``.meta`` files.
+_GENERATE = """\
+import sys
+from os import makedirs
+from mutmut.configuration import config
+config().only_mutate[:] = [p for p in sys.argv[1].split(",") if p]
+from mutmut.__main__ import create_mutants, store_lines_covered_by_tests
+from mutmut.mutation.trampoline import set_mutant_under_test
+from mutmut.utils.file_utils import copy_also_copy_files, copy_src_dir, setup_source_paths
+set_mutant_under_test("mutant_generation")
+makedirs("mutants", exist_ok=True)
+copy_src_dir()
+copy_also_copy_files()
+setup_source_paths()
+store_lines_covered_by_tests()
+stats = create_mutants(int(sys.argv[2]))
+print(f"generated: {stats.mutated} files mutated, {stats.unmodified} unmodified")
+"""
+
+SAMPLE_FILE = OUT / "sample.json"
+
+
+def draw_sample(names: list[str], selectors: list[str], n: int, seed: int) -> dict[str, list[str]]:
+    """A simple random sample of ``n`` of each selector's mutant names (all of them if fewer).
+
+    Drawn from the sorted names with one ``random.Random(seed)``, selector after selector in the
+    order given, so the same names, selectors, ``n`` and seed always give the same sample.
+    """
+    if n < 1:
+        raise ValueError(f"the sample size must be a positive integer, got {n}")
+    rng = random.Random(seed)
+    out: dict[str, list[str]] = {}
+    for sel in selectors:
+        globs = module_globs(sel)
+        pool = sorted(x for x in names if any(fnmatch(x, g) for g in globs))
+        if not pool:
+            raise SystemExit(f"no mutant of {sel!r} was generated (nothing there to mutate?)")
+        out[sel] = sorted(pool) if len(pool) <= n else sorted(rng.sample(pool, n))
+    return out
+
+
+def wilson(k: int, n: int) -> tuple[float, float]:
+    """The 95% Wilson score interval for ``k`` kills of ``n`` (scipy.stats.binomtest)."""
+    ci = binomtest(k, n).proportion_ci(confidence_level=0.95, method="wilson")
+    return float(ci.low), float(ci.high)
+
+
 def load_verdicts() -> dict[str, int | None]:
     verdicts: dict[str, int | None] = {}
     for meta in sorted((ROOT / "mutants" / "src").rglob("*.py.meta")):
@@ -179,30 +239,31 @@ def changed_lines(name: str) -> list[str]:
     return lines
 
 
-def summarise(verdicts: dict[str, int | None]) -> dict:
+def summarise(verdicts: dict[str, int | None], sample: dict | None = None) -> dict:
+    """Counts per module and per layer; with ``sample`` (``sample.json``), per selector of it."""
     equivalent = load_equivalent()
     per_module: dict[str, dict[str, int]] = defaultdict(lambda: defaultdict(int))
+    kind_of: dict[str, str] = {}
     survivors, stale = [], []
     for name, code in sorted(verdicts.items()):
-        mod = mutant_module(name)
-        row = per_module[mod]
         if code is None:
-            row["not run"] += 1
+            kind = "not run"
         elif code in KILLED:
-            row["killed"] += 1
+            kind = "killed"
         elif code in TIMEOUT:
-            row["timeout"] += 1
+            kind = "timeout"
         elif code in SURVIVED or code in NOT_COVERED:
             kind = "survived" if code in SURVIVED else "not covered"
-            if name in equivalent:
-                if changed_lines(name) == equivalent[name]:
-                    row["equivalent"] += 1
-                    continue
-                stale.append(name)
-            row[kind] += 1
-            survivors.append(name)
+            if name in equivalent and changed_lines(name) == equivalent[name]:
+                kind = "equivalent"
+            else:
+                if name in equivalent:
+                    stale.append(name)
+                survivors.append(name)
         else:
-            row["other"] += 1  # suspicious, segfault, skipped
+            kind = "other"  # suspicious, segfault, skipped
+        kind_of[name] = kind
+        per_module[mutant_module(name)][kind] += 1
     per_layer: dict[str, dict[str, int]] = defaultdict(lambda: defaultdict(int))
     for mod, row in per_module.items():
         for k, v in row.items():
@@ -213,9 +274,24 @@ def summarise(verdicts: dict[str, int | None]) -> dict:
         tested = killed + row["survived"] + row["not covered"] + row["other"]
         return killed / tested if tested else None
 
+    sampled = {}
+    for sel, names in (sample or {}).get("names", {}).items():
+        row: dict[str, int] = defaultdict(int)
+        for name in names:
+            row[kind_of.get(name, "missing")] += 1
+        tested = sum(row[k] for k in ("killed", "timeout", "survived", "not covered", "other"))
+        k = row["killed"] + row["timeout"]
+        sampled[sel] = dict(
+            row,
+            size=len(names),
+            population=sample["population"][sel],
+            rate=rate(row),
+            interval=wilson(k, tested) if tested else None,
+        )
     return {
         "modules": {m: dict(r, rate=rate(r)) for m, r in sorted(per_module.items())},
         "layers": {ly: dict(per_layer[ly], rate=rate(per_layer[ly])) for ly in LAYERS},
+        "sample": sampled and {"seed": sample["seed"], "n": sample["n"], "selectors": sampled},
         "survivors": survivors,
         "stale_equivalent": stale,
         "goal": GOAL,
@@ -258,7 +334,37 @@ def render(summary: dict) -> str:
             + ", ".join(summary["stale_equivalent"])
         )
     lines.append(f"{len(summary['survivors'])} surviving mutants: `mutmut results` lists them")
+    if summary["sample"]:
+        lines += render_sample(summary["sample"])
     return "\n".join(lines) + "\n"
+
+
+def render_sample(sample: dict) -> list[str]:
+    """The sample's table: per selector, its verdicts, the kill rate and its 95% interval."""
+    cols = ["killed", "timeout", "survived", "not covered", "equivalent", "other", "not run"]
+    lines = [
+        "",
+        f"Random sample (seed {sample['seed']}, {sample['n']} per selector; "
+        "the rate estimates the selector's, equivalent mutants left out):",
+        "",
+        "| sampled | of | " + " | ".join(cols) + " | killed % | 95% interval |",
+        "|---|" + "---:|" * (len(cols) + 3),
+    ]
+    for sel, row in sample["selectors"].items():
+        pct = "—" if row["rate"] is None else f"{100 * row['rate']:.1f}"
+        iv = row["interval"]
+        ci = "—" if iv is None else f"{100 * iv[0]:.1f}–{100 * iv[1]:.1f}"
+        counts = " | ".join(str(row.get(c, 0)) for c in cols)
+        lines.append(f"| {sel}: {row['size']} | {row['population']} | {counts} | {pct} | {ci} |")
+    missing = sum(r.get("missing", 0) for r in sample["selectors"].values())
+    if missing:
+        lines.append(f"{missing} sampled mutants are no longer generated (source changed): redraw")
+    low = [s for s, r in sample["selectors"].items() if r["interval"] and r["interval"][0] < GOAL]
+    lines.append(
+        f"goal {100 * GOAL:.0f}%: the interval's lower end is below it for "
+        f"{', '.join(low) or 'no selector'}"
+    )
+    return lines
 
 
 def _link_venv() -> None:
@@ -289,12 +395,45 @@ def main(argv: list[str] | None = None) -> int:
         default=int(os.environ.get("MUTATION_JOBS", "0")) or os.cpu_count() or 1,
         help="mutants tested at once (default: MUTATION_JOBS, else one per CPU)",
     )
+    parser.add_argument(
+        "--sample",
+        type=int,
+        metavar="N",
+        help="test a random sample of N mutants of each MODULE (each layer if none is given)",
+    )
+    parser.add_argument("--seed", type=int, default=0, help="the sample's seed (default 0)")
     args = parser.parse_args(argv)
     if args.jobs < 1:
         parser.error(f"--jobs must be a positive integer, got {args.jobs}")
+    if args.sample is not None and args.sample < 1:
+        parser.error(f"--sample must be a positive integer, got {args.sample}")
+    if args.sample is not None and args.survivors:
+        parser.error("--sample draws new mutants; --survivors re-tests those on record: choose one")
     os.chdir(ROOT)
     status = 0
-    if not args.summary:
+    if args.sample is not None and not args.summary:
+        selectors = args.module or [ly for ly in LAYERS]
+        globs = [g for sel in selectors for g in module_globs(sel)]
+        only = source_globs(globs)
+        _link_venv()
+        _drop_unmutated_copies(only)
+        print(f"+ generating the mutants of {', '.join(only)}", flush=True)
+        gen = [sys.executable, "-c", _GENERATE, ",".join(only), str(args.jobs)]
+        subprocess.run(gen, check=True)
+        names = sorted(load_verdicts())
+        drawn = draw_sample(names, selectors, args.sample, args.seed)
+        population = {
+            sel: sum(any(fnmatch(x, g) for g in module_globs(sel)) for x in names)
+            for sel in selectors
+        }
+        record = {"seed": args.seed, "n": args.sample, "population": population, "names": drawn}
+        OUT.mkdir(parents=True, exist_ok=True)
+        SAMPLE_FILE.write_text(json.dumps(record, indent=2) + "\n", encoding="utf-8")
+        chosen = sorted({x for v in drawn.values() for x in v})
+        print(f"+ mutmut run --max-children {args.jobs} <{len(chosen)} sampled>", flush=True)
+        run = ["run", "--max-children", str(args.jobs), *chosen]
+        status = subprocess.run([sys.executable, "-c", _LAUNCH, ",".join(only), *run]).returncode
+    elif not args.summary:
         globs = [g for sel in args.module for g in module_globs(sel)]
         if args.survivors:
             pending = {0, 5, 33}
@@ -319,7 +458,8 @@ def main(argv: list[str] | None = None) -> int:
         )
         if not (args.survivors and not globs):
             status = subprocess.run(cmd, check=False).returncode
-    summary = summarise(load_verdicts())
+    sample = json.loads(SAMPLE_FILE.read_text(encoding="utf-8")) if SAMPLE_FILE.is_file() else None
+    summary = summarise(load_verdicts(), sample)
     text = render(summary)
     OUT.mkdir(parents=True, exist_ok=True)
     (OUT / "summary.md").write_text(text, encoding="utf-8")
