@@ -1,0 +1,73 @@
+"""`make mutation SAMPLE=N`: the random sample of mutants and the interval on its kill rate.
+
+The tool lives in tools/ (it is not part of the package); it is loaded from its file.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+from pathlib import Path
+
+import pytest
+
+_PATH = Path(__file__).resolve().parents[1] / "tools" / "mutation_run.py"
+_spec = importlib.util.spec_from_file_location("mutation_run", _PATH)
+mutation_run = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(mutation_run)
+
+_NAMES = [f"bellman.mdp.x_f__mutmut_{i}" for i in range(1, 51)] + [
+    f"bellman.learning.td.x_g__mutmut_{i}" for i in range(1, 8)
+]
+
+
+def test_sample_is_drawn_per_selector_and_is_the_same_for_one_seed():
+    a = mutation_run.draw_sample(_NAMES, ["algorithms", "learning"], 10, seed=3)
+    assert set(a) == {"algorithms", "learning"}
+    assert len(a["algorithms"]) == 10 and len(set(a["algorithms"])) == 10
+    assert all(n.startswith("bellman.mdp.") for n in a["algorithms"])
+    # a selector with N or fewer mutants is taken whole
+    assert a["learning"] == sorted(n for n in _NAMES if ".learning." in n)
+    # the order the names arrive in does not matter, the seed does
+    assert mutation_run.draw_sample(_NAMES[::-1], ["algorithms", "learning"], 10, 3) == a
+    others = {
+        tuple(mutation_run.draw_sample(_NAMES, ["algorithms"], 10, s)["algorithms"])
+        for s in range(4, 9)
+    }
+    assert len(others | {tuple(a["algorithms"])}) > 1
+
+
+def test_sample_refuses_a_size_below_one_and_an_empty_selector():
+    with pytest.raises(ValueError, match="positive integer, got 0"):
+        mutation_run.draw_sample(_NAMES, ["algorithms"], 0, 1)
+    with pytest.raises(SystemExit, match="no mutant of 'envs'"):
+        mutation_run.draw_sample(_NAMES, ["envs"], 5, 1)
+
+
+def test_wilson_interval_of_nine_kills_in_ten_is_the_score_interval():
+    # Wilson's score interval, written out:
+    # (p + z^2/2n +- z sqrt(p(1-p)/n + z^2/4n^2)) / (1 + z^2/n)
+    # with z = 1.959964 (the 97.5% normal quantile): about 0.5958 to 0.9821 for 9 of 10.
+    z, n, p = 1.959963984540054, 10, 0.9
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    centre = p + z * z / (2 * n)
+    expected = ((centre - half) / (1 + z * z / n), (centre + half) / (1 + z * z / n))
+    low, high = mutation_run.wilson(9, 10)
+    assert math.isclose(low, expected[0], rel_tol=1e-9) and math.isclose(
+        high, expected[1], rel_tol=1e-9
+    )
+    assert round(low, 4) == 0.5958 and round(high, 4) == 0.9821
+
+
+def test_sample_table_counts_the_sampled_verdicts_and_leaves_equivalents_out(monkeypatch):
+    monkeypatch.setattr(mutation_run, "load_equivalent", lambda: {})
+    names = [f"bellman.mdp.x_f__mutmut_{i}" for i in range(1, 6)]
+    verdicts = dict.fromkeys(names, 1) | {names[4]: 0, "bellman.mdp.x_f__mutmut_9": None}
+    sample = {"seed": 1, "n": 5, "population": {"algorithms": 6}, "names": {"algorithms": names}}
+    row = mutation_run.summarise(verdicts, sample)["sample"]["selectors"]["algorithms"]
+    assert (row["killed"], row["survived"], row["size"], row["population"]) == (4, 1, 5, 6)
+    assert row["rate"] == 0.8
+    assert row["interval"] == mutation_run.wilson(4, 5)
+    text = "\n".join(mutation_run.render_sample(mutation_run.summarise(verdicts, sample)["sample"]))
+    assert "| algorithms: 5 | 6 | 4 | 0 | 1 |" in text
+    assert "lower end is below it for algorithms" in text
