@@ -63,11 +63,12 @@ def test_sample_table_counts_the_sampled_verdicts_and_leaves_equivalents_out(mon
     monkeypatch.setattr(mutation_run, "load_equivalent", lambda: {})
     names = [f"bellman.mdp.x_f__mutmut_{i}" for i in range(1, 6)]
     verdicts = dict.fromkeys(names, 1) | {names[4]: 0, "bellman.mdp.x_f__mutmut_9": None}
-    sample = {"seed": 1, "n": 5, "population": {"algorithms": 6}, "names": {"algorithms": names}}
-    row = mutation_run.summarise(verdicts, sample)["sample"]["selectors"]["algorithms"]
+    draw = {"seed": 1, "n": 5, "population": 6, "names": names}
+    sample = {"selectors": {"algorithms": draw}}
+    row = mutation_run.summarise(verdicts, sample)["sample"]["algorithms"]
     assert (row["killed"], row["survived"], row["size"], row["population"]) == (4, 1, 5, 6)
     assert row["rate"] == 0.8
     assert row["interval"] == mutation_run.wilson(4, 5)
     text = "\n".join(mutation_run.render_sample(mutation_run.summarise(verdicts, sample)["sample"]))
-    assert "| algorithms: 5 | 6 | 4 | 0 | 1 |" in text
+    assert "| algorithms: 5 | 1 | 6 | 4 | 0 | 1 |" in text
     assert "lower end is below it for algorithms" in text

@@ -18,7 +18,8 @@ full run of the package's ~25,000 mutants takes many hours on two cores, a sampl
 hundred per layer under an hour, and its kill rate estimates the layer's with a 95% Wilson
 interval (scipy's ``binomtest``). The mutants are generated first, the sample is drawn from
 their sorted names with ``random.Random(S)`` (so one seed on one source gives one sample) and
-recorded in ``build/mutation/sample.json``; the summary then adds the sample's table.
+recorded in ``build/mutation/sample.json`` (a later draw replaces the record of its selectors
+only, so layers can be drawn one run at a time); the summary then adds the sample's table.
 
 The summary (printed, and written to ``build/mutation/summary.md`` and ``summary.json``) gives
 per module and per layer the mutants killed, timed out (over the CPU-time limit; counted as
@@ -275,23 +276,24 @@ def summarise(verdicts: dict[str, int | None], sample: dict | None = None) -> di
         return killed / tested if tested else None
 
     sampled = {}
-    for sel, names in (sample or {}).get("names", {}).items():
+    for sel, draw in (sample or {}).get("selectors", {}).items():
         row: dict[str, int] = defaultdict(int)
-        for name in names:
+        for name in draw["names"]:
             row[kind_of.get(name, "missing")] += 1
         tested = sum(row[k] for k in ("killed", "timeout", "survived", "not covered", "other"))
         k = row["killed"] + row["timeout"]
         sampled[sel] = dict(
             row,
-            size=len(names),
-            population=sample["population"][sel],
+            seed=draw["seed"],
+            size=len(draw["names"]),
+            population=draw["population"],
             rate=rate(row),
             interval=wilson(k, tested) if tested else None,
         )
     return {
         "modules": {m: dict(r, rate=rate(r)) for m, r in sorted(per_module.items())},
         "layers": {ly: dict(per_layer[ly], rate=rate(per_layer[ly])) for ly in LAYERS},
-        "sample": sampled and {"seed": sample["seed"], "n": sample["n"], "selectors": sampled},
+        "sample": sampled,
         "survivors": survivors,
         "stale_equivalent": stale,
         "goal": GOAL,
@@ -344,22 +346,24 @@ def render_sample(sample: dict) -> list[str]:
     cols = ["killed", "timeout", "survived", "not covered", "equivalent", "other", "not run"]
     lines = [
         "",
-        f"Random sample (seed {sample['seed']}, {sample['n']} per selector; "
-        "the rate estimates the selector's, equivalent mutants left out):",
+        "Random samples (the rate estimates the selector's, equivalent mutants left out):",
         "",
-        "| sampled | of | " + " | ".join(cols) + " | killed % | 95% interval |",
-        "|---|" + "---:|" * (len(cols) + 3),
+        "| sampled | seed | of | " + " | ".join(cols) + " | killed % | 95% interval |",
+        "|---|" + "---:|" * (len(cols) + 4),
     ]
-    for sel, row in sample["selectors"].items():
+    for sel, row in sample.items():
         pct = "—" if row["rate"] is None else f"{100 * row['rate']:.1f}"
         iv = row["interval"]
         ci = "—" if iv is None else f"{100 * iv[0]:.1f}–{100 * iv[1]:.1f}"
         counts = " | ".join(str(row.get(c, 0)) for c in cols)
-        lines.append(f"| {sel}: {row['size']} | {row['population']} | {counts} | {pct} | {ci} |")
-    missing = sum(r.get("missing", 0) for r in sample["selectors"].values())
+        lines.append(
+            f"| {sel}: {row['size']} | {row['seed']} | {row['population']} | {counts} "
+            f"| {pct} | {ci} |"
+        )
+    missing = sum(r.get("missing", 0) for r in sample.values())
     if missing:
         lines.append(f"{missing} sampled mutants are no longer generated (source changed): redraw")
-    low = [s for s, r in sample["selectors"].items() if r["interval"] and r["interval"][0] < GOAL]
+    low = [s for s, r in sample.items() if r["interval"] and r["interval"][0] < GOAL]
     lines.append(
         f"goal {100 * GOAL:.0f}%: the interval's lower end is below it for "
         f"{', '.join(low) or 'no selector'}"
@@ -426,7 +430,16 @@ def main(argv: list[str] | None = None) -> int:
             sel: sum(any(fnmatch(x, g) for g in module_globs(sel)) for x in names)
             for sel in selectors
         }
-        record = {"seed": args.seed, "n": args.sample, "population": population, "names": drawn}
+        record = {"selectors": {}}
+        if SAMPLE_FILE.is_file():
+            record = json.loads(SAMPLE_FILE.read_text(encoding="utf-8"))
+        for sel, chosen_names in drawn.items():
+            record["selectors"][sel] = {
+                "seed": args.seed,
+                "n": args.sample,
+                "population": population[sel],
+                "names": chosen_names,
+            }
         OUT.mkdir(parents=True, exist_ok=True)
         SAMPLE_FILE.write_text(json.dumps(record, indent=2) + "\n", encoding="utf-8")
         chosen = sorted({x for v in drawn.values() for x in v})
