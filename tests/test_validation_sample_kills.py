@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from bellman.envs.gridworld import Gridworld
+from bellman.mdp import FiniteMDP
 from bellman.planning import greedy_action, policy_from_mask
 from bellman.validation import as_choice, as_index_array
 from helpers import raises_exactly as _raises
@@ -64,3 +65,11 @@ def test_validation_choice_among_numbers_needs_the_same_type():
     assert as_choice(2, "order", (1, 2)) == 2
     _raises("order must be one of 1, 2, got 2.0 (float)", as_choice, 2.0, "order", (1, 2))
     _raises("order must be one of 1, 2, got True (bool)", as_choice, True, "order", (1, 2))
+
+
+def test_q2_mdp_stores_gamma_as_a_python_float():
+    # a numpy gamma is checked and stored as the float it stands for: 0.5 is exact in float32
+    P = np.array([[[1.0]]])
+    mdp = FiniteMDP(P=P, R=np.zeros((1, 1)), gamma=np.float32(0.5), action_names=("stay",))
+    assert type(mdp.gamma) is float and mdp.gamma == 0.5
+    assert type(FiniteMDP(P=P, R=np.zeros((1, 1)), gamma=1, action_names=("stay",)).gamma) is float
