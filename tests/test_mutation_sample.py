@@ -72,3 +72,24 @@ def test_sample_table_counts_the_sampled_verdicts_and_leaves_equivalents_out(mon
     text = "\n".join(mutation_run.render_sample(mutation_run.summarise(verdicts, sample)["sample"]))
     assert "| algorithms: 5 | 1 | 6 | 4 | 0 | 1 |" in text
     assert "lower end is below it for algorithms" in text
+
+
+def test_plain_copies_of_selected_files_are_dropped_mutated_ones_kept(monkeypatch, tmp_path):
+    src = tmp_path / "src" / "bellman"
+    copies = tmp_path / "mutants" / "src" / "bellman"
+    src.mkdir(parents=True)
+    copies.mkdir(parents=True)
+    for name in ("plain_with_meta", "plain_no_meta", "mutated", "not_selected"):
+        (src / f"{name}.py").write_text("def f():\n    return 1\n", encoding="utf-8")
+        text = "def f():\n    return 1\n" if name != "mutated" else "# trampolines\n"
+        (copies / f"{name}.py").write_text(text, encoding="utf-8")
+        if name != "plain_no_meta":
+            (copies / f"{name}.py.meta").write_text("{}", encoding="utf-8")
+    monkeypatch.setattr(mutation_run, "ROOT", tmp_path)
+    monkeypatch.setattr(mutation_run, "PACKAGE", tmp_path / "src" / "bellman")
+    selected = [f"src/bellman/{n}.py" for n in ("plain_with_meta", "plain_no_meta", "mutated")]
+    mutation_run._drop_unmutated_copies(selected)
+    left = sorted(p.name for p in copies.glob("*.py"))
+    assert left == ["mutated.py", "not_selected.py"]
+    # the verdicts beside a dropped copy stay: mutmut keeps them for unchanged functions
+    assert (copies / "plain_with_meta.py.meta").is_file()

@@ -109,17 +109,23 @@ def source_globs(globs: list[str]) -> list[str]:
 def _drop_unmutated_copies(only: list[str]) -> None:
     """Delete the plain copies, in ``mutants/``, of the source files this run mutates.
 
-    A run restricted to some modules copies every other file unmutated; mutmut takes a copy
-    newer than its source for an up-to-date mutated file, so a later run selecting that file
-    would find no mutant in it. A mutated copy has its ``.meta`` beside it; a plain one does not,
-    and is removed here so that mutmut generates the file's mutants.
+    A run restricted to some modules copies every other file unmutated, over a mutated copy
+    made by an earlier run too (whose ``.meta`` stays). mutmut takes a copy newer than its
+    source for an up-to-date mutated file, so a later run selecting that file would find no
+    mutant in it and every mutant of it would survive. A plain copy has no ``.meta`` beside it,
+    or the same bytes as its source (a mutated one holds mutmut's trampolines): it is removed
+    here so that mutmut generates the file's mutants again (the verdicts in ``.meta`` are kept
+    for the functions whose code did not change).
     """
     for source in sorted(PACKAGE.rglob("*.py")):
         rel = source.relative_to(ROOT).as_posix()
         copy = ROOT / "mutants" / rel
         if only and not any(fnmatch(rel, g) for g in only):
             continue
-        if copy.is_file() and not copy.with_name(copy.name + ".meta").is_file():
+        if not copy.is_file():
+            continue
+        meta = copy.with_name(copy.name + ".meta")
+        if not meta.is_file() or copy.read_bytes() == source.read_bytes():
             copy.unlink()
 
 
