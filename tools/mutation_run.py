@@ -129,16 +129,37 @@ def _drop_unmutated_copies(only: list[str]) -> None:
             copy.unlink()
 
 
-#: Runs mutmut with ``only_mutate`` (no command-line option sets it) = argv[1], comma-separated:
-#: mutants are generated for the selected modules only (minutes, not the 20 of a whole run).
-_LAUNCH = """\
+#: Sets mutmut's ``only_mutate`` (no command-line option does) to argv[1], comma-separated, so
+#: mutants are generated for the selected modules only (minutes, not the 20 of a whole run), and
+#: keeps the mutated copy of a file not selected when its source has not changed since (mutmut
+#: would copy the plain source over it, and a later check or ``mutmut show`` of that file's
+#: mutants would find none); its mutants are off unless named, so the tests run its plain code.
+_PRELUDE = """\
+import os
 import sys
+from pathlib import Path
 from mutmut.configuration import config
 config().only_mutate[:] = [p for p in sys.argv[1].split(",") if p]
-sys.argv = ["mutmut", *sys.argv[2:]]
-from mutmut.__main__ import cli
-cli()
+import mutmut.__main__ as mm
+_create_file_mutants = mm.create_file_mutants
+def _keep_mutated_copy(path):
+    out = Path("mutants") / path
+    meta = out.with_name(out.name + ".meta")
+    if (not config().should_mutate(path) and out.is_file() and meta.is_file()
+            and os.path.getmtime(path) < os.path.getmtime(out)):
+        return mm.FileMutationResult(ignored=True)
+    return _create_file_mutants(path)
+mm.create_file_mutants = _keep_mutated_copy
 """
+
+#: Runs ``mutmut`` with the rest of argv after :data:`_PRELUDE`.
+_LAUNCH = (
+    _PRELUDE
+    + """\
+sys.argv = ["mutmut", *sys.argv[2:]]
+mm.cli()
+"""
+)
 
 
 def mutant_module(name: str) -> str:
@@ -149,11 +170,10 @@ def mutant_module(name: str) -> str:
 #: Generates the mutants of the modules in argv[1] (comma-separated ``only_mutate`` patterns)
 #: with argv[2] processes, as ``mutmut run`` does before it tests them, and stops there: the
 #: sample is drawn from the names this writes into the ``.meta`` files.
-_GENERATE = """\
-import sys
+_GENERATE = (
+    _PRELUDE
+    + """\
 from os import makedirs
-from mutmut.configuration import config
-config().only_mutate[:] = [p for p in sys.argv[1].split(",") if p]
 from mutmut.__main__ import create_mutants, store_lines_covered_by_tests
 from mutmut.mutation.trampoline import set_mutant_under_test
 from mutmut.utils.file_utils import copy_also_copy_files, copy_src_dir, setup_source_paths
@@ -166,6 +186,7 @@ store_lines_covered_by_tests()
 stats = create_mutants(int(sys.argv[2]))
 print(f"generated: {stats.mutated} files mutated, {stats.unmodified} unmodified")
 """
+)
 
 SAMPLE_FILE = OUT / "sample.json"
 
