@@ -1,12 +1,13 @@
 """Nothing lost: a ``make report`` interrupted (Ctrl-C) at any moment is finished by the next one.
 
 The test builds a tiny fake project through the project's real Makefile and build code: two
-notebooks (each sleeps a few seconds, then saves a fragment), a section renderer of its own
-(``--sections``), and a one-page report whose LaTeX run is slowed by a busy loop. It builds it
-clean and records the SHA-256 of results.json, every generated file and report.pdf; then it
-removes build/, starts ``make report`` again and sends SIGINT to the whole process group (as
-Ctrl-C does) while a notebook is executing, finishes with a second ``make report`` and compares
-every hash with the clean build; then the same with the interrupt during the LaTeX run.
+notebooks (each touches a marker and waits until the test lets it go, then saves a fragment),
+a section renderer of its own (``--sections``), and a one-page report whose LaTeX run is slowed
+by a busy loop. It builds it clean and records the SHA-256 of results.json, every generated
+file and report.pdf; then it removes build/, starts ``make report`` again and sends SIGINT to
+the whole process group (as Ctrl-C does) while a notebook is executing, finishes with a second
+``make report`` and compares every hash with the clean build; then the same with the interrupt
+during the LaTeX run.
 About half a minute; it needs TeX (``latexmk``) and is skipped without it.
 """
 
@@ -29,9 +30,14 @@ from bellman import paths
 pytestmark = pytest.mark.skipif(shutil.which("latexmk") is None, reason="needs latexmk")
 
 _NOTEBOOK_CELLS = [
+    # touch the marker, then wait until the test releases the notebook (at once for a build
+    # that is not interrupted): a fixed sleep let a loaded machine finish the build first
     "import os, pathlib, time\n"
     "pathlib.Path(os.environ['FAKE_MARKERS'], '{stem}').touch()\n"
-    "time.sleep(2)",
+    "release = pathlib.Path(os.environ['FAKE_RELEASE'])\n"
+    "deadline = time.monotonic() + 120\n"
+    "while not release.exists() and time.monotonic() < deadline:\n"
+    "    time.sleep(0.05)",
     "from bellman.reporting.results import save_fragment\n"
     "save_fragment('{stem}', {{'fake': {{'{stem}': {value}}}}})",
 ]
@@ -93,6 +99,7 @@ def _env(root: Path) -> dict[str, str]:
         BELLMAN_ROOT=str(root),
         PYTHONPATH=str(root),
         FAKE_MARKERS=str(root / "markers"),
+        FAKE_RELEASE=str(root / "release"),
         TEX_SECTIONS="fake_sections",
         JOBS="2",
     )
@@ -102,6 +109,7 @@ def _env(root: Path) -> dict[str, str]:
 
 
 def _make(root: Path) -> subprocess.CompletedProcess:
+    (root / "release").touch()  # the notebooks do not wait
     return subprocess.run(
         ["make", "report"], cwd=root, env=_env(root), capture_output=True, text=True, timeout=300
     )
@@ -115,8 +123,16 @@ def _hashes(root: Path) -> dict[str, str]:
     }
 
 
-def _interrupted(root: Path, ready) -> int:
-    """Start ``make report``, send SIGINT to its process group once ``ready()``; exit status."""
+def _interrupted(root: Path, ready, *, hold_notebooks: bool = False) -> int:
+    """Start ``make report``, send SIGINT to its process group once ``ready()``; exit status.
+
+    ``hold_notebooks``: the notebooks wait after touching their marker (until the next build).
+    """
+    release = root / "release"
+    if hold_notebooks:
+        release.unlink(missing_ok=True)
+    else:
+        release.touch()
     proc = subprocess.Popen(
         ["make", "report"],
         cwd=root,
@@ -151,7 +167,7 @@ def test_pipeline_interrupted_report_rebuilds_to_the_same_bytes(tmp_path):
     shutil.rmtree(root / "build")
     for marker in (root / "markers").iterdir():
         marker.unlink()
-    status = _interrupted(root, lambda: any((root / "markers").iterdir()))
+    status = _interrupted(root, lambda: any((root / "markers").iterdir()), hold_notebooks=True)
     assert status != 0
     assert not (root / "build" / "report.pdf").exists()
     again = _make(root)
