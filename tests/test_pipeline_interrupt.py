@@ -1,13 +1,13 @@
 """Nothing lost: a ``make report`` interrupted (Ctrl-C) at any moment is finished by the next one.
 
 The test builds a tiny fake project through the project's real Makefile and build code: two
-notebooks (each touches a marker and waits until the test lets it go, then saves a fragment),
-a section renderer of its own (``--sections``), and a one-page report whose LaTeX run is slowed
-by a busy loop. It builds it clean and records the SHA-256 of results.json, every generated
-file and report.pdf; then it removes build/, starts ``make report`` again and sends SIGINT to
-the whole process group (as Ctrl-C does) while a notebook is executing, finishes with a second
-``make report`` and compares every hash with the clean build; then the same with the interrupt
-during the LaTeX run.
+notebooks (each touches a marker and waits, at most 10 s, until the test lets it go, then
+saves a fragment), a section renderer of its own (``--sections``), and a one-page report whose
+LaTeX run is slowed by a busy loop. It builds it clean and records the SHA-256 of
+results.json, every generated file and report.pdf; then it removes build/, starts ``make
+report`` again and sends SIGINT to the whole process group (as Ctrl-C does) while a notebook
+is executing, finishes with a second ``make report`` and compares every hash with the clean
+build; then the same with the interrupt during the LaTeX run.
 About half a minute; it needs TeX (``latexmk``) and is skipped without it.
 """
 
@@ -31,11 +31,13 @@ pytestmark = pytest.mark.skipif(shutil.which("latexmk") is None, reason="needs l
 
 _NOTEBOOK_CELLS = [
     # touch the marker, then wait until the test releases the notebook (at once for a build
-    # that is not interrupted): a fixed sleep let a loaded machine finish the build first
+    # that is not interrupted), at most 10 s: a fixed 2 s sleep let a loaded machine finish
+    # the build before the Ctrl-C arrived, and the bound keeps an interrupted build short
+    # even if the kernel itself never sees the signal
     "import os, pathlib, time\n"
     "pathlib.Path(os.environ['FAKE_MARKERS'], '{stem}').touch()\n"
     "release = pathlib.Path(os.environ['FAKE_RELEASE'])\n"
-    "deadline = time.monotonic() + 120\n"
+    "deadline = time.monotonic() + 10\n"
     "while not release.exists() and time.monotonic() < deadline:\n"
     "    time.sleep(0.05)",
     "from bellman.reporting.results import save_fragment\n"
