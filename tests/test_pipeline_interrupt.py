@@ -142,6 +142,9 @@ def _interrupted(root: Path, ready, *, hold_notebooks: bool = False) -> int:
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
         start_new_session=True,
+        # as in a terminal: a shell's background job (a CI script started with &) runs with
+        # SIGINT ignored, which make and its children would inherit, and Ctrl-C would do nothing
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     deadline = time.monotonic() + 120
     while not ready() and proc.poll() is None and time.monotonic() < deadline:
