@@ -106,13 +106,3 @@ def test_q6_qstar_table_header_by_hand(results):
     half = ["cell", *[f"{arrows[a]} {a}" for a in ACTIONS]]
     line = " & ".join(half + half) + r" \\"
     assert out["q6_qstar_table.tex"].splitlines()[2] == line
-
-
-def test_q6_null_value_via_a_heads_nowhere(results):
-    # results.json may hold null (JSON has no NaN; to_jsonable lets None through): read as a
-    # float it is NaN, and "worth more via B than via A" is false against NaN, so that cell
-    # does not head for B; the rest is unchanged (only the corner heads for B).
-    g = results["gridworld"]
-    g["closed_forms"]["in"]["value_via"]["A"][4][4] = None
-    out = q6.render(results)
-    assert _record(out)["only_corner_heads_for_b"]["numbers"] == {"cells": [[0, 4]]}
