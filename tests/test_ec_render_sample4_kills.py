@@ -1,6 +1,7 @@
-"""The extra credit's claims, survivors of a fourth random mutation sample: the noise
-tolerance of "no bias at all with V = v_pi" is inclusive, and "an intermediate lambda wins"
-for the perturbed estimate accepts the second lambda of the grid (only its two ends are
+"""The extra credit's claims: survivors of a fourth random mutation sample.
+
+The noise tolerance of "no bias at all with V = v_pi" is inclusive, and "an intermediate lambda
+wins" for the perturbed estimate accepts the second lambda of the grid (only its two ends are
 refused). Uses the hand-made fixture of ``test_ec_render.py``; each test calls the renderer.
 """
 

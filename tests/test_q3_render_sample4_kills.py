@@ -1,6 +1,8 @@
-"""Q3's renderer, survivors of a fourth random mutation sample: a corner of the worst-cell
-claim, the digits of the long-run table's rho/(1-gamma) columns and of the recursion check's
-difference macro. Each test calls the renderer itself (not only through a fixture).
+"""Q3's renderer: survivors of a fourth random mutation sample.
+
+A corner of the worst-cell claim, the digits of the long-run table's rho/(1-gamma) columns and
+of the recursion check's difference macro. Each test calls the renderer itself (not only
+through a fixture).
 
 Fixtures (the study's own output) come from ``test_q3_render_sample3_kills.py``.
 """

@@ -1,7 +1,8 @@
-"""Q7 CartPole renderer, survivors of a fourth random mutation sample: the label of the
-hyperparameter table's bins row and the text of the "ours is not the fastest cell" word.
-Each test calls the renderer itself, on the hand-worked fixtures of ``test_q7_render.py``
-and ``test_q7_cartpole_render_sample_kills.py``.
+"""Q7 CartPole renderer: survivors of a fourth random mutation sample.
+
+The label of the hyperparameter table's bins row and the text of the "ours is not the fastest
+cell" word. Each test calls the renderer itself, on the hand-worked fixtures of
+``test_q7_render.py`` and ``test_q7_cartpole_render_sample_kills.py``.
 """
 
 from __future__ import annotations

@@ -1,7 +1,9 @@
-"""The report build, survivors of a fourth random mutation sample: the command line's help
-for the ``tex`` step, and the section discovery of ``bellman.reporting.sections.renderers``
-(a module without ``render`` refused with a TypeError naming it; modules from every
-directory of the package's ``__path__`` in name order). Each test calls the code itself.
+"""The report build: survivors of a fourth random mutation sample.
+
+The command line's help for the ``tex`` step, and the section discovery of
+``bellman.reporting.sections.renderers`` (a module without ``render`` refused with a TypeError
+naming it; modules from every directory of the package's ``__path__`` in name order). Each test
+calls the code itself.
 """
 
 from __future__ import annotations
