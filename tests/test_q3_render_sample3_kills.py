@@ -27,28 +27,16 @@ import re
 import numpy as np
 import pytest
 
-from bellman.experiments.optimal_gridworld import run as run_optimal
-from bellman.experiments.policy_evaluation import run
+import test_q3_render_sample_kills as _base
 from bellman.reporting.claims import ClaimError
-from bellman.reporting.io import dumps_json
 from bellman.reporting.sections import q3
 from helpers import parse_macros
 from test_q3_render import FLIPS
 
+results, out = _base.results, _base.out  # the fixtures (a study run once per module)
+
 # The gridworld of the assignment's Figure 2: A = (0,1) -> A' = (4,1), B = (0,3) -> B' = (2,3).
 A, A_PRIME, B = (0, 1), (4, 1), (0, 3)
-
-
-@pytest.fixture(scope="module")
-def results() -> dict:
-    g = json.loads(dumps_json(run()))
-    g["v_star"] = json.loads(dumps_json(run_optimal().fragment()))["v_star"]
-    return {"gridworld": g}
-
-
-@pytest.fixture(scope="module")
-def out(results) -> dict[str, str]:
-    return q3.render(copy.deepcopy(results))
 
 
 def _fixed(x: float, digits: int) -> str:

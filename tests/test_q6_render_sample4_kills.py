@@ -2,34 +2,24 @@
 
 Written against survivors of a fourth random sample of ``bellman.reporting.sections.q6``: the
 ratio floor taken as inclusive, the ratio-gap macro's bound started from e[1], a digit more on
-the VI/PI difference, claims that drop a number they were judged on, a stray marker in the q*
-header, and the values via A read without their float dtype. Each test renders the section
+the VI/PI difference, claims that drop a number they were judged on, and a stray marker in the q*
+header. Each test renders the section
 itself (mutmut credits a module-scoped fixture's calls to the first test that uses it only);
 the study's fragment is computed once, as plain JSON, outside the renderer.
 """
 
 from __future__ import annotations
 
-import copy
 import json
 
 import pytest
 
+import test_q6_render_sample3_kills as _base
 from bellman.envs.gridworld import ACTIONS
-from bellman.experiments.optimal_gridworld import run
-from bellman.reporting.io import dumps_json
 from bellman.reporting.sections import q6
 from helpers import parse_macros
 
-
-@pytest.fixture(scope="module")
-def fragment() -> dict:
-    return json.loads(dumps_json(run().fragment()))
-
-
-@pytest.fixture
-def results(fragment) -> dict:
-    return {"gridworld": copy.deepcopy(fragment)}
+fragment, results = _base.fragment, _base.results  # the fixtures
 
 
 def _record(out: dict[str, str]) -> dict[str, dict]:

@@ -12,15 +12,7 @@ import pytest
 
 import bellman.experiments.cartpole as cp
 from bellman.experiments import cartpole_study as cs
-
-SMALL = cs.CartPoleStudy(
-    seeds=(0, 1),
-    scalar_seeds=(0,),
-    eval_episodes=2,
-    assignment_wide_seeds=(0, 1, 2),
-    sensitivity_seeds=(0, 1),
-    tuning_seeds=(1000, 1001),
-)
+from test_q7_study_sample_kills import SMALL
 
 
 def test_the_path_rows_carry_the_labels_the_report_prints():
