@@ -388,11 +388,29 @@ def test_report_lookup_walk_errors():
         MissingResultError, match=_exact("results: missing key 't.2' ('t' has 2 items)")
     ):
         lookup({"t": (1, 2)}, "t.2")
-    for key in ("", 3, None):
+    # Neither a non-empty string nor a non-empty tuple of non-empty names (a list is no key).
+    for key in ("", 3, None, (), ("g", ""), ("g", 3), ["g", "flag"]):
         with pytest.raises(
-            ValueError, match=_exact(f"key must be a non-empty dotted string, got {key!r}")
+            ValueError,
+            match=_exact(
+                f"key must be a non-empty dotted string or a tuple of key names, got {key!r}"
+            ),
         ):
             lookup(DATA, key)
+
+
+def test_report_lookup_tuple_key_reaches_names_that_hold_a_dot():
+    # Discounts key some series ("0.9"): as a dotted string they would be read as "0", "9".
+    data = {"e": {"0.9": [1.0, 0.5], "0": {"9": [7.0]}}, "g": {"rows": [{"pi": 0.25}]}}
+    np.testing.assert_array_equal(lookup(data, ("e", "0.9"), ndim=1), [1.0, 0.5])
+    np.testing.assert_array_equal(lookup(data, "e.0.9", ndim=1), [7.0])  # the other one
+    assert lookup(data, ("g", "rows", "0", "pi"), "number") == 0.25  # list items as in strings
+    with pytest.raises(MissingResultError, match=_exact("results: missing key 'e.0.5'")):
+        lookup(data, ("e", "0.5"))
+    # The error names the whole path, its parts joined by dots.
+    message = "results: key 'e.0.9' must be an array of shape (3) of finite numbers, got shape (2,)"
+    with pytest.raises(ResultsError, match=_exact(message)):
+        lookup(data, ("e", "0.9"), shape=(3,))
 
 
 def test_report_lookup_kind_errors_say_what_was_expected():

@@ -372,7 +372,7 @@ def _found(value: Any) -> str:
 
 def lookup(
     results: Mapping[str, Any],
-    key: str,
+    key: str | tuple[str, ...],
     kind: str | None = None,
     *,
     shape: Sequence[int | None] | None = None,
@@ -388,7 +388,9 @@ def lookup(
     results
         The loaded results (or a fragment), as a nested mapping.
     key
-        Dotted path, e.g. ``"gridworld.v_star"``; a list item as ``"chain.runs.0"``.
+        Dotted path, e.g. ``"gridworld.v_star"``; a list item as ``"chain.runs.0"``. A key
+        name holding a dot (a discount such as ``"0.9"``) is given in a tuple of the names,
+        e.g. ``("gridworld", "vi_errors_by_gamma", "0.9")``.
     kind
         ``"number"`` (finite int or float, never bool), ``"int"``, ``"bool"``, ``"str"``,
         ``"dict"``, ``"list"`` or ``"array"`` (nested lists of finite numbers, returned as a
@@ -413,15 +415,21 @@ def lookup(
         ``<file>: key 'gridworld.v_star' must be <expected>, got <found>``; a missing key raises
         :class:`MissingResultError` (also a ``KeyError``).
     """
-    if not isinstance(key, str) or not key:
-        raise ValueError(f"key must be a non-empty dotted string, got {key!r}")
+    if isinstance(key, str) and key:
+        parts = key.split(".")
+    elif isinstance(key, tuple) and key and all(isinstance(p, str) and p for p in key):
+        parts = list(key)
+    else:
+        raise ValueError(
+            f"key must be a non-empty dotted string or a tuple of key names, got {key!r}"
+        )
     where = origin or _origin_of(results)
     if kind is None and (shape is not None or ndim is not None):
         kind = "array"
     node: Any = results
     # On a part of a view (say one row of a table), keys are named from the top of the file.
     walked = getattr(results, "path", "") or ""
-    for part in key.split("."):
+    for part in parts:
         here = f"{walked}.{part}" if walked else part
         if isinstance(node, Mapping):
             if part not in node:

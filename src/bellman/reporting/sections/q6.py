@@ -18,6 +18,7 @@ import numpy as np
 
 from bellman.envs.gridworld import ACTIONS, Gridworld
 from bellman.reporting.claims import Claims
+from bellman.reporting.results import lookup
 from bellman.reporting.tex import fmt, fmt_int, fmt_sci, grid_tabular, macro, tabular
 
 _ARROWS = {
@@ -50,8 +51,12 @@ def _gamma_word(key: str) -> str:
     raise ValueError(f"no macro name for gamma = {key}; add it to _WORDS")
 
 
-def _q_table(q: Any, policy: list[list[list[str]]]) -> str:
-    q = np.asarray(q, dtype=float)
+def _grid(world: Gridworld) -> tuple[int, int]:
+    """The shape of a value table over ``world``'s cells (the reads check it)."""
+    return (world.size, world.size)
+
+
+def _q_table(q: np.ndarray, policy: list[list[list[str]]]) -> str:
     n = len(policy)
     header = ["cell", *[_ARROWS[a] + " " + a for a in ACTIONS]]
     rows = []
@@ -71,8 +76,7 @@ def _q_table(q: Any, policy: list[list[list[str]]]) -> str:
     return tabular(header + header, joined, align="l" + "r" * 4 + "l" + "r" * 4)
 
 
-def _trajectory_table(trajectories: list[dict[str, Any]], v_star: Any) -> str:
-    v = np.asarray(v_star, dtype=float)
+def _trajectory_table(trajectories: list[dict[str, Any]], v: np.ndarray) -> str:
     rows = []
     for i, t in enumerate(trajectories, start=1):
         # Text mode with spaces, so the paragraph columns can break the lines.
@@ -105,14 +109,14 @@ def _trajectory_table(trajectories: list[dict[str, Any]], v_star: Any) -> str:
     return tabular(header, rows, align=align)
 
 
-def _closed_form_table(closed: dict[str, Any], v_star: dict[str, Any]) -> str:
+def _closed_form_table(closed: dict[str, Any], v_star: dict[str, np.ndarray]) -> str:
     rows = []
     labels = {"in": "main", "enter": "alternate"}
     for interp in ("in", "enter"):
         cf = closed[interp]
         world = Gridworld(interpretation=interp)
-        v = np.asarray(v_star[interp], dtype=float)
-        cfv = np.asarray(cf["v_star"], dtype=float)
+        v = v_star[interp]
+        cfv = lookup(cf, "v_star", shape=_grid(world))
         for name, cell, prime in (("A", world.a, world.a_prime), ("B", world.b, world.b_prime)):
             k = cf["steps"][f"{name}'->{cf['target'][name]}"]
             rows.append(
@@ -148,8 +152,8 @@ def render(results: dict[str, Any]) -> dict[str, str]:
     cfg_gamma = float(g["v_star_gamma"])
     world_in, world_enter = Gridworld(), Gridworld(interpretation="enter")
     closed = g["closed_forms"]
-    v_star = np.asarray(g["v_star"], dtype=float)
-    v_enter = np.asarray(g["v_star_enter"], dtype=float)
+    v_star = lookup(g, "v_star", shape=_grid(world_in))
+    v_enter = lookup(g, "v_star_enter", shape=_grid(world_enter))
 
     m = []
     m.append(macro("QSixGamma", fmt(cfg_gamma, 1)))
@@ -164,9 +168,9 @@ def render(results: dict[str, Any]) -> dict[str, str]:
     m.append(macro("QSixHorizon", fmt_int(g["trajectory_horizon"])))
     m.append(macro("QSixSeed", str(int(g["trajectory_seed"]))))
     m.append(macro("QSixNStarts", fmt_int(len(g["trajectories"]))))
-    for key, e in sorted(g["vi_errors_by_gamma"].items(), key=lambda kv: float(kv[0])):
+    for key in sorted(g["vi_errors_by_gamma"], key=float):
         word = _gamma_word(key)
-        e = np.asarray(e, dtype=float)
+        e = lookup(g, ("vi_errors_by_gamma", key), ndim=1)
         t = np.arange(e.size)
         bound = e[0] * float(key) ** t
         # Ratio error / bound over the iterations where the error is well above round-off.
@@ -205,36 +209,39 @@ def render(results: dict[str, Any]) -> dict[str, str]:
         m.append(macro(f"QSixTargetB{suffix}", cf["target"]["B"]))
     m.append(macro("QSixVCornerNE", fmt(v_star[0, 4], 2)))
     corner = (0, world_in.size - 1)
-    via_a = np.asarray(closed["in"]["value_via"]["A"], dtype=float)[corner]
+    via_a = lookup(closed, "in.value_via.A", shape=_grid(world_in))[corner]
     m.append(macro("QSixVCornerNEviaA", fmt(via_a, 2)))
     m.append(macro("QSixCornerPowA", fmt_int(closed["in"]["steps_to"]["A"][0][corner[1]] - 1)))
 
     c = Claims("q6")
-    m += _claims(g, c)
+    m += _claims(g, c, v_star, v_enter)
     return {
         "claims_q6.json": c.record(),
         "q6_macros.tex": "".join(m),
         "q6_vstar_table.tex": grid_tabular(v_star, digits=1, marks=_marks(world_in)),
         "q6_vstar_enter_table.tex": grid_tabular(v_enter, digits=1, marks=_marks(world_enter)),
-        "q6_qstar_table.tex": _q_table(g["q_star"], g["policy_star"]),
+        "q6_qstar_table.tex": _q_table(
+            lookup(g, "q_star", shape=(world_in.size**2, len(ACTIONS))), g["policy_star"]
+        ),
         "q6_trajectories_table.tex": _trajectory_table(g["trajectories"], v_star),
         "q6_trajectories_enter_table.tex": _trajectory_table(g["trajectories_enter"], v_enter),
-        "q6_closed_forms_table.tex": _closed_form_table(
-            closed, {"in": g["v_star"], "enter": g["v_star_enter"]}
-        ),
+        "q6_closed_forms_table.tex": _closed_form_table(closed, {"in": v_star, "enter": v_enter}),
     }
 
 
 def _heads_for_b(cf: dict[str, Any], world: Gridworld) -> list[tuple[int, int]]:
     """Cells (B itself excepted) whose best plan is worth more via B than via A."""
-    va = np.asarray(cf["value_via"]["A"], dtype=float)
-    vb = np.asarray(cf["value_via"]["B"], dtype=float)
+    va = lookup(cf, "value_via.A", shape=_grid(world))
+    vb = lookup(cf, "value_via.B", shape=_grid(world))
     cells = [tuple(int(i) for i in x) for x in np.argwhere(vb > va + ROUNDOFF)]
     return [x for x in cells if x != world.b]
 
 
-def _claims(g: dict[str, Any], c: Claims) -> list[str]:
-    """Decide every sentence of q6.tex (and of Q5's bound figure text) about these numbers."""
+def _claims(g: dict[str, Any], c: Claims, v_star: np.ndarray, v_enter: np.ndarray) -> list[str]:
+    """Decide every sentence of q6.tex (and of Q5's bound figure text) about these numbers.
+
+    ``v_star`` and ``v_enter`` are the checked value tables of the two readings.
+    """
     m: list[str] = []
     tol = float(g["vi_tol"])
     c.require(
@@ -246,9 +253,9 @@ def _claims(g: dict[str, Any], c: Claims) -> list[str]:
         tol=tol,
     )
     iters = []
-    for key, e in sorted(g["vi_errors_by_gamma"].items(), key=lambda kv: float(kv[0])):
+    for key in sorted(g["vi_errors_by_gamma"], key=float):
         gamma = float(key)
-        e = np.asarray(e, dtype=float)
+        e = lookup(g, ("vi_errors_by_gamma", key), ndim=1)
         t = np.arange(e.size)
         bound = e[0] * gamma**t
         c.require(
@@ -267,7 +274,7 @@ def _claims(g: dict[str, Any], c: Claims) -> list[str]:
             gamma=gamma,
             gap=gap,
         )
-        res = np.asarray(g["vi_residuals_by_gamma"][key], dtype=float)
+        res = lookup(g, ("vi_residuals_by_gamma", key), ndim=1)
         estimate = gamma / (1 - gamma) * res
         c.require(
             f"a_posteriori_above_error_{_gamma_word(key)}",
@@ -304,15 +311,13 @@ def _claims(g: dict[str, Any], c: Claims) -> list[str]:
         "initial_error_is_v_star_a",
         "||V_0 - v*|| = v*(A) (V_0 = 0, and A has the largest optimal value)",
         bool(
-            abs(g["vi_errors"][0] - np.max(g["v_star"])) < ROUNDOFF
-            and np.argmax(g["v_star"]) == Gridworld().state(Gridworld().a)
+            abs(g["vi_errors"][0] - np.max(v_star)) < ROUNDOFF
+            and np.argmax(v_star) == Gridworld().state(Gridworld().a)
         ),
         error_zero=g["vi_errors"][0],
-        v_star_max=float(np.max(g["v_star"])),
+        v_star_max=float(np.max(v_star)),
     )
     # Trajectories.
-    v_star = np.asarray(g["v_star"], dtype=float)
-    v_enter = np.asarray(g["v_star_enter"], dtype=float)
     for name, trajs, v in (
         ("main", g["trajectories"], v_star),
         ("enter", g["trajectories_enter"], v_enter),
@@ -333,7 +338,7 @@ def _claims(g: dict[str, Any], c: Claims) -> list[str]:
         )
     world, world_enter = Gridworld(), Gridworld(interpretation="enter")
     cf, cfe = g["closed_forms"]["in"], g["closed_forms"]["enter"]
-    steps_a = np.asarray(cf["steps_to"]["A"])
+    steps_a = lookup(cf, "steps_to.A", shape=_grid(world))
     for t in g["trajectories"]:
         r, col = t["start"]
         if tuple(t["start"]) in _heads_for_b(cf, world) or tuple(t["start"]) == world.b:
@@ -385,7 +390,7 @@ def _claims(g: dict[str, Any], c: Claims) -> list[str]:
         a_prime=steps["A'->A"],
     )
     gamma = float(g["v_star_gamma"])
-    via_a = np.asarray(cf["value_via"]["A"], dtype=float)[corner]
+    via_a = lookup(cf, "value_via.A", shape=_grid(world))[corner]
     c.require(
         "corner_b_wins",
         "at the corner (0,4) going to B beats going round it to A",
