@@ -117,3 +117,27 @@ def raises_exactly(message: str, fn, *args, exc: type[Exception] = ValueError, *
     with pytest.raises(exc) as info:
         fn(*args, **kwargs)
     assert str(info.value) == message
+
+
+def spoil(data: dict, path: tuple[str, ...], at: tuple[int, ...], value) -> None:
+    """Put ``value`` at ``data[path...][at...]``: one entry of a table of results, in place."""
+    node = data
+    for part in (*path, *at[:-1]):
+        node = node[part]
+    node[at[-1]] = value
+
+
+def refuses_read(render, results: dict, key: str, expected: str, got: str = "") -> None:
+    """``render(results)`` refuses the table at ``key`` with lookup's message (file: results.json).
+
+    The message is ``results.json: key '<key>' must be <expected>, got <found>``, as
+    :func:`bellman.reporting.results.lookup` documents it; ``got`` checks its end when given.
+    """
+    import re
+
+    from bellman.reporting.results import ResultsError, view
+
+    start = f"results.json: key '{key}' must be {expected}, got "
+    pattern = "^" + re.escape(start + got) + ("$" if got else "")
+    with pytest.raises(ResultsError, match=pattern):
+        render(view(results, "results.json"))

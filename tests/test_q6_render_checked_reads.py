@@ -12,17 +12,16 @@ format, not copied from a run.
 from __future__ import annotations
 
 import copy
-import re
 
 import pytest
 
 import test_q6_render_sample3_kills as _base
-from bellman.reporting.results import ResultsError, view
+from bellman.reporting.results import view
 from bellman.reporting.sections import q6
+from helpers import refuses_read, spoil
 
 fragment = _base.fragment  # the study's fragment, computed once, as plain JSON
 
-ORIGIN = "results.json"
 GRID = "an array of shape (5, 5) of finite numbers"
 SERIES = "an array of dimension 1 of finite numbers"
 # Every table Q6 reads: its path under "gridworld", the entry spoiled, what it must be.
@@ -49,13 +48,8 @@ def _node(g: dict, path: tuple[str, ...]):
     return g
 
 
-def _message(path: tuple[str, ...], expected: str) -> str:
-    key = ".".join(("gridworld", *path))
-    return f"{ORIGIN}: key '{key}' must be {expected}, got "
-
-
-def _render(g: dict) -> dict[str, str]:
-    return q6.render(view({"gridworld": g}, ORIGIN))
+def _key(path: tuple[str, ...]) -> str:
+    return ".".join(("gridworld", *path))
 
 
 def test_q6_fragment_has_every_table_listed(fragment):
@@ -71,12 +65,8 @@ def test_q6_fragment_has_every_table_listed(fragment):
 @pytest.mark.parametrize("path, at, expected", TABLES, ids=[".".join(t[0]) for t in TABLES])
 def test_q6_refuses_a_table_entry_that_is_no_number(fragment, path, at, expected, bad):
     g = copy.deepcopy(fragment)
-    row = _node(g, path)
-    for i in at[:-1]:
-        row = row[i]
-    row[at[-1]] = bad
-    with pytest.raises(ResultsError, match="^" + re.escape(_message(path, expected))):
-        _render(g)
+    spoil(g, path, at, bad)
+    refuses_read(q6.render, {"gridworld": g}, _key(path), expected)
 
 
 @pytest.mark.parametrize("path, at, expected", TABLES, ids=[".".join(t[0]) for t in TABLES])
@@ -92,11 +82,10 @@ def test_q6_refuses_a_table_of_the_wrong_shape(fragment, path, at, expected):
     else:
         parent[path[-1]] = table[:-1]
         got = f"shape ({len(table) - 1}, {len(table[0])})"
-    with pytest.raises(ResultsError, match="^" + re.escape(_message(path, expected) + got) + "$"):
-        _render(g)
+    refuses_read(q6.render, {"gridworld": g}, _key(path), expected, got)
 
 
 def test_q6_renders_the_untouched_fragment(fragment):
     # The control: the same reads accept the study's own tables.
-    out = _render(copy.deepcopy(fragment))
+    out = q6.render(view({"gridworld": copy.deepcopy(fragment)}, "results.json"))
     assert "q6_macros.tex" in out and "q6_closed_forms_table.tex" in out

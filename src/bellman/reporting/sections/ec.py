@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from bellman.reporting.claims import Claims
+from bellman.reporting.results import lookup
 from bellman.reporting.tex import fmt, fmt_int, macro, tabular
 
 #: Sampling noise allowed when a measured squared bias or variance is said to fall or rise
@@ -49,7 +50,8 @@ def _best_table(rw: dict[str, Any]) -> str:
         ):
             if i < len(params):
                 b = best[_key(params[i])]
-                row += [f"${_num(params[i])}$", f"${_num(b['alpha'])}$", f"${fmt(b['rms'], 3)}$"]
+                alpha = lookup(b, "alpha", "number")
+                row += [f"${_num(params[i])}$", f"${_num(alpha)}$", f"${fmt(b['rms'], 3)}$"]
             else:
                 row += ["", "", ""]
         rows.append(row)
@@ -99,16 +101,19 @@ def render(results: dict[str, Any]) -> dict[str, str]:
     ]
     for name, best, params in (("N", rw["n_step_best"], cfg["ns"]),
                                ("Lambda", rw["lambda_return_best"], cfg["lambdas"])):  # fmt: skip
-        top = min(params, key=lambda p: best[_key(p)]["rms"])
+        top = min(params, key=lambda p: lookup(best, (_key(p), "rms"), "number"))
         b = best[_key(top)]
         m += [
             macro(f"ECBest{name}", _num(top)),
-            macro(f"ECBest{name}Alpha", _num(b["alpha"])),
+            macro(f"ECBest{name}Alpha", _num(lookup(b, "alpha", "number"))),
             macro(f"ECBest{name}RMS", fmt(b["rms"], 3)),
         ]
     m += [
         macro("ECTDZeroRMS", fmt(rw["n_step_best"][_key(cfg["ns"][0])]["rms"], 3)),
-        macro("ECTDZeroAlpha", _num(rw["n_step_best"][_key(cfg["ns"][0])]["alpha"])),
+        macro(
+            "ECTDZeroAlpha",
+            _num(lookup(rw, ("n_step_best", _key(cfg["ns"][0]), "alpha"), "number")),
+        ),
         macro("ECMaxNRMS", fmt(rw["n_step_best"][_key(cfg["ns"][-1])]["rms"], 3)),
         macro("ECLambdaOneRMS", fmt(rw["lambda_return_best"][_key(cfg["lambdas"][-1])]["rms"], 3)),
         macro("ECBVSamples", fmt_int(bcfg["n_samples"])),
@@ -141,8 +146,8 @@ def render(results: dict[str, Any]) -> dict[str, str]:
     }
 
 
-def _monotone(x: Any, rising: bool, tol: float = NOISE_TOL) -> bool:
-    d = np.diff(np.asarray(x, dtype=float))
+def _monotone(x: np.ndarray, rising: bool, tol: float = NOISE_TOL) -> bool:
+    d = np.diff(x)
     return bool(np.all(d >= -tol) if rising else np.all(d <= tol))
 
 
@@ -187,7 +192,7 @@ def _claims(rw: dict[str, Any], c: Claims) -> list[str]:
                 f"{name}_{kind}_bias_falls",
                 f"the measured squared bias of the {kind} target falls as n or lambda grows "
                 f"(V = {name}, within sampling noise)",
-                _monotone(e[kind]["squared_bias"], rising=False),
+                _monotone(lookup(e, f"{kind}.squared_bias", ndim=1), rising=False),
                 squared_bias=e[kind]["squared_bias"],
                 tol=NOISE_TOL,
             )
@@ -200,7 +205,7 @@ def _claims(rw: dict[str, Any], c: Claims) -> list[str]:
         c.require(
             f"{name}_n_step_variance_rises",
             f"the variance of G_(t:t+n) rises with n (V = {name})",
-            _monotone(e["n_step"]["variance"], rising=True),
+            _monotone(lookup(e, "n_step.variance", ndim=1), rising=True),
             variance=e["n_step"]["variance"],
         )
     true = est["true"]
@@ -217,13 +222,13 @@ def _claims(rw: dict[str, Any], c: Claims) -> list[str]:
     c.require(
         "true_lambda_variance_rises",
         "with V = v_pi the variance of the lambda-return rises with lambda (as proved)",
-        _monotone(true["lambda_return"]["variance"], rising=True),
+        _monotone(lookup(true, "lambda_return.variance", ndim=1), rising=True),
         variance=true["lambda_return"]["variance"],
     )
     lams = [float(x) for x in bcfg["lambdas"]]
     ns = [int(x) for x in bcfg["ns"]]
     # The perturbed estimate: the variance of the lambda-return first falls, then rises.
-    pv = np.asarray(est["perturbed"]["lambda_return"]["variance"], dtype=float)
+    pv = lookup(est, "perturbed.lambda_return.variance", ndim=1)
     k = int(np.argmin(pv))
     falls_first = 0 < k < len(pv) - 1
     m.append(
@@ -242,7 +247,7 @@ def _claims(rw: dict[str, Any], c: Claims) -> list[str]:
         macro("ECBVPerturbedVarLambdaOne", fmt(pv[-1], 3)),
     ]
     # V = 0: the squared bias of the lambda-return at lambda = 0.5 against lambda = 0.
-    zb = np.asarray(est["zero"]["lambda_return"]["squared_bias"], dtype=float)
+    zb = lookup(est, "zero.lambda_return.squared_bias", ndim=1)
     half = lams.index(0.5) if 0.5 in lams else len(lams) // 2
     slow = bool(zb[half] > 0.5 * zb[0])
     m.append(
@@ -261,7 +266,7 @@ def _claims(rw: dict[str, Any], c: Claims) -> list[str]:
         macro("ECBVZeroLambdaBiasHalf", fmt(zb[half], 3)),
     ]
     # V = v_pi: slow growth for moderate lambda, steep near 1.
-    tv = np.asarray(true["lambda_return"]["variance"], dtype=float)
+    tv = lookup(true, "lambda_return.variance", ndim=1)
     mid = lams.index(0.8) if 0.8 in lams else len(lams) // 2
     c.require(
         "true_variance_slow_then_steep",
@@ -302,8 +307,8 @@ def _claims(rw: dict[str, Any], c: Claims) -> list[str]:
     # The learning study: intermediate n and lambda are best; best step size never grows.
     for kind, key, tag in (("n_step_best", "ns", "N"), ("lambda_return_best", "lambdas", "Lambda")):
         params = cfg[key]
-        rms = [rw[kind][_key(p)]["rms"] for p in params]
-        alphas = [rw[kind][_key(p)]["alpha"] for p in params]
+        rms = [lookup(rw, (kind, _key(p), "rms"), "number") for p in params]
+        alphas = [lookup(rw, (kind, _key(p), "alpha"), "number") for p in params]
         top = int(np.argmin(rms))
         c.require(
             f"learning_best_{tag.lower()}_intermediate",
@@ -314,7 +319,7 @@ def _claims(rw: dict[str, Any], c: Claims) -> list[str]:
         c.require(
             f"learning_{tag.lower()}_alpha_never_grows",
             "the best step size never grows with n (lambda)",
-            _monotone(alphas, rising=False, tol=0.0),
+            _monotone(np.array(alphas), rising=False, tol=0.0),
             alphas=alphas,
         )
     return m

@@ -19,6 +19,7 @@ import numpy as np
 
 from bellman.envs.gridworld import ACTIONS, Gridworld
 from bellman.reporting.claims import Claims
+from bellman.reporting.results import lookup
 from bellman.reporting.tex import fmt, fmt_int, fmt_sci, macro
 
 #: A learned Q counts as "equal to q* to round-off" below this sup-norm error.
@@ -72,14 +73,20 @@ def _conventions(results: dict[str, Any]) -> list[str]:
     return m
 
 
+def _frames(run: dict[str, Any]) -> list[np.ndarray]:
+    """Each seed's greedy evaluation lengths (``run["greedy_eval_frames"]``), checked, flat."""
+    n = len(run["greedy_eval_frames"])
+    return [lookup(run, f"greedy_eval_frames.{i}", "array").ravel() for i in range(n)]
+
+
 def _glance(results: dict[str, Any], c: Claims) -> list[str]:
     m: list[str] = []
     # Q7(i): the chain.
     ch = results["chain"]
-    errors = np.asarray(ch["q_error_per_episode"], dtype=float)
+    errors = lookup(ch, "q_error_per_episode", ndim=1)
     final = float(errors[-1])
-    q_star = np.asarray(ch["q_star"], dtype=float)
-    q_learned = np.asarray(ch["q_learned"], dtype=float)
+    q_star = lookup(ch, "q_star", ndim=2)
+    q_learned = lookup(ch, "q_learned", ndim=2)
     n = min(q_star.shape[0], q_learned.shape[0])
     direct = float(np.max(np.abs(q_learned[:n] - q_star[:n])))
     c.require(
@@ -114,7 +121,7 @@ def _glance(results: dict[str, Any], c: Claims) -> list[str]:
     )
     # Q7(ii): CartPole, the main run.
     cp = results["cartpole"]
-    frames = [np.asarray(f, dtype=float).ravel() for f in cp["greedy_eval_frames"]]
+    frames = _frames(cp)
     flat = np.concatenate(frames) if frames else np.zeros(0)
     c.require(
         "cartpole_eval_per_seed",
@@ -142,7 +149,7 @@ def _glance(results: dict[str, Any], c: Claims) -> list[str]:
     # Q7(ii): the assignment's own setup, judged by the assignment's bar on every seed.
     a = cp["assignment_setup"]
     bar = int(cp["study"]["bar_frames"])
-    shortest = [int(np.min(f)) for f in a["greedy_eval_frames"]]
+    shortest = [int(np.min(f)) for f in _frames(a)]
     meeting = sum(x >= bar for x in shortest)
     n = len(a["seeds"])
     c.require(

@@ -14,9 +14,12 @@ import numpy as np
 
 from bellman.envs.gridworld import Gridworld
 from bellman.reporting.claims import Claims
+from bellman.reporting.results import lookup
 from bellman.reporting.tex import escape, fmt, fmt_int, fmt_sci, grid_tabular, macro, tabular
 
 _WORLD = Gridworld()
+#: The shape of a value table over the board's cells (the reads check it).
+_GRID = (_WORLD.size, _WORLD.size)
 MARKS = {_WORLD.a: "A", _WORLD.a_prime: "A'", _WORLD.b: "B", _WORLD.b_prime: "B'"}
 _NAMES = {"uniform": "Uniform", "up": "Up", "uniform_at_a": "UniformAtA"}
 #: Two solved value vectors count as the same when they agree to this (LU round-off is 1e-14).
@@ -82,6 +85,10 @@ def render(results: dict[str, Any]) -> dict[str, str]:
     """Render Q3's macros and tables from ``results['gridworld']``."""
     g = results["gridworld"]
     out: dict[str, str] = {}
+    tables = {
+        key: lookup(g, key, shape=_GRID)
+        for key in ("v_uniform", "v_up", "v_uniform_enter", "v_up_enter")
+    }
     rc = g["recursion_check"]
     cell = rc["uniform"]["cell"]
     m = [
@@ -108,14 +115,14 @@ def render(results: dict[str, Any]) -> dict[str, str]:
         )
         out[f"q3_recursion_{key}.tex"] = _recursion_table(chk)
     for key in ("v_uniform", "v_up", "v_uniform_enter", "v_up_enter"):
-        out[f"q3_{key}.tex"] = grid_tabular(g[key], digits=1, marks=MARKS)
+        out[f"q3_{key}.tex"] = grid_tabular(tables[key], digits=1, marks=MARKS)
     a, b = _WORLD.a, _WORLD.b
     for key, name in (
         ("v_uniform", "Uniform"),
         ("v_up", "Up"),
         ("v_uniform_enter", "UniformEnter"),
     ):
-        grid = np.asarray(g[key])
+        grid = tables[key]
         m.append(macro(f"QThree{name}AtA", fmt(grid[a], 1)))
         m.append(macro(f"QThree{name}AtB", fmt(grid[b], 1)))
         m.append(macro(f"QThree{name}Min", fmt(grid.min(), 1)))
@@ -126,7 +133,7 @@ def render(results: dict[str, Any]) -> dict[str, str]:
     rows = []
     # Rows from worst to best mean value (JSON keys are sorted, so impose an order here).
     for row in sorted(g["policy_comparison"].values(), key=lambda r: r["mean"]):
-        vals = np.asarray(row["values"])
+        vals = lookup(row, "values", shape=_GRID)
         rows.append(
             [
                 escape(row["label"]),
@@ -158,7 +165,7 @@ def render(results: dict[str, Any]) -> dict[str, str]:
     rows = []
     for row in g["gamma_sweep"].values():
         for pol, label in (("v_uniform", "uniform"), ("v_up", "up-biased")):
-            grid = np.asarray(row[pol])
+            grid = lookup(row, pol, shape=_GRID)
             rows.append(
                 [
                     f"${fmt(row['gamma'], 2)}$",
@@ -209,7 +216,7 @@ def _long_run_tables(g: dict[str, Any]) -> dict[str, str]:
         r"mean $v_{\text{up}}$",
         r"$\rho_{\text{up}}/(1-\gamma)$",
     ]
-    d = np.asarray(lr["uniform"]["stationary"], dtype=float)
+    d = lookup(lr, "uniform.stationary", shape=_GRID)
     return {
         "q3_long_run.tex": tabular(header, rows, align="rrrrrrr"),
         "q3_stationary.tex": grid_tabular(d, digits=3, marks=MARKS),
@@ -221,8 +228,8 @@ def _claims(g: dict[str, Any], c: Claims) -> list[str]:
     world = _WORLD
     n = world.size
     a, b, a_prime = world.a, world.b, world.a_prime
-    v_uni = np.asarray(g["v_uniform"], dtype=float)
-    v_up = np.asarray(g["v_up"], dtype=float)
+    v_uni = lookup(g, "v_uniform", shape=_GRID)
+    v_up = lookup(g, "v_up", shape=_GRID)
     m: list[str] = []
 
     # "Do these values make sense?" -- the uniform policy.
@@ -343,7 +350,7 @@ def _claims(g: dict[str, Any], c: Claims) -> list[str]:
     m.append(macro("QThreeHandAColumns", _numbers(hand_a)))
     m.append(macro("QThreeHandBColumns", _numbers(hand_b)))
     m.append(c.word("QThreeHandBColumnsWord", len(hand_b) > 1, "columns", "column", to_b=hand_b))
-    hand_v = np.asarray(hand["values"], dtype=float)
+    hand_v = lookup(hand, "values", shape=_GRID)
     gamma = float(g["gamma"])
     b_cycle = 5.0 / (1.0 - gamma**3)
     c.require(
@@ -365,7 +372,7 @@ def _claims(g: dict[str, Any], c: Claims) -> list[str]:
         to_wall=nnone,
     )
     m.append(macro("QThreeNorthWallColumns", _numbers(nnone)))
-    north_v = np.asarray(north["values"], dtype=float)
+    north_v = lookup(north, "values", shape=_GRID)
     m.append(macro("QThreeNorthWallTop", fmt(north_v[0, nnone[0]], 2)))
     wall = -1.0 / (1.0 - gamma)
     c.require(
@@ -375,7 +382,7 @@ def _claims(g: dict[str, Any], c: Claims) -> list[str]:
         values=north_v[0, nnone],
         closed_form=wall,
     )
-    greedy_v = np.asarray(greedy["values"], dtype=float)
+    greedy_v = lookup(greedy, "values", shape=_GRID)
     same = float(np.max(np.abs(greedy_v - hand_v)))
     c.require(
         "greedy_equals_hand",
@@ -393,7 +400,7 @@ def _claims(g: dict[str, Any], c: Claims) -> list[str]:
         best=best_mean,
     )
     m.append(macro("QThreeHandMean", fmt(hand["mean"], 2)))
-    v_star = np.asarray(g["v_star"], dtype=float)
+    v_star = lookup(g, "v_star", shape=_GRID)
     star_above = int(np.sum(v_star > hand_v + SAME_VALUES_ATOL))
     c.require(
         "hand_not_optimal",
@@ -412,7 +419,7 @@ def _claims(g: dict[str, Any], c: Claims) -> list[str]:
     m.append(c.word("QThreeHandAboveWords", above == n * n, "every one", f"{above}", above=above))
 
     # The alternate interpretation.
-    v_enter = np.asarray(g["v_uniform_enter"], dtype=float)
+    v_enter = lookup(g, "v_uniform_enter", shape=_GRID)
     hi = tuple(int(i) for i in np.unravel_index(np.argmax(v_enter), v_enter.shape))
     c.require(
         "enter_max_next_to_a",
@@ -431,7 +438,7 @@ def _claims(g: dict[str, Any], c: Claims) -> list[str]:
 
     # How the values move with gamma.
     sweep = sorted(g["gamma_sweep"].values(), key=lambda r: r["gamma"])
-    small = np.asarray(sweep[0]["v_uniform"], dtype=float)
+    small = lookup(sweep[0], "v_uniform", shape=_GRID)
     others = np.delete(small.ravel(), [world.state(a), world.state(b)])
     c.require(
         "small_gamma_ab_stand_out",
@@ -454,7 +461,7 @@ def _claims(g: dict[str, Any], c: Claims) -> list[str]:
     rows = sorted(lr["uniform"]["mean_value_by_gamma"].values(), key=lambda x: x["gamma"])
     means = [r["mean"] for r in rows]
     m += [macro("QThreeRhoUniform", fmt(rho, 4)), macro("QThreeRhoUp", fmt(rho_up, 2))]
-    d = np.asarray(lr["uniform"]["stationary"], dtype=float)
+    d = lookup(lr, "uniform.stationary", shape=_GRID)
     income = world.reward_a * d[a] + world.reward_b * d[b]
     walls = rho - income
     c.require(
