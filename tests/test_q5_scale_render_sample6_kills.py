@@ -57,6 +57,15 @@ def _exact_tol(*v_star):
     return edit
 
 
+def _exact_tol_v_pi(*v_pi):
+    # tol = 2^-20 and v_pi(A) values whose differences are exact multiples of 2^-20
+    def edit(s):
+        s["config"]["tol"] = 2.0**-20
+        _v_pi(*v_pi)(s)
+
+    return edit
+
+
 CASES = [
     # v_pi(A): flat, then up only at the last size: never falls, ends higher -> holds
     ("v_uniform_a_rises", _v_pi(8.79, 8.79, 9.84), True),
@@ -67,6 +76,9 @@ CASES = [
     ("v_uniform_a_rises", _v_pi(8.79, 8.79, 8.79 - 5e-9), False),
     # a dip of 5e-9 < tol at the first step, then up -> holds
     ("v_uniform_a_rises", _v_pi(8.79, 8.79 - 5e-9, 9.84), True),
+    # a fall of exactly tol (tol = 2^-20, values exact in binary) is still "never falls" -> holds
+    ("v_uniform_a_rises", _exact_tol_v_pi(8.0, 8.0 - 2.0**-20, 9.0), True),
+    ("v_uniform_a_rises", _exact_tol_v_pi(8.0, 8.0 - 2.0**-19, 9.0), False),
     # a fall of 0.79 > tol at the first step, though it ends higher -> false
     ("v_uniform_a_rises", _v_pi(8.79, 8.0, 9.84), False),
     # a fall of 2e-8 > tol at the last step, though it ends higher -> false
