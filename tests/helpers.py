@@ -141,3 +141,34 @@ def refuses_read(render, results: dict, key: str, expected: str, got: str = "") 
     pattern = "^" + re.escape(start + got) + ("$" if got else "")
     with pytest.raises(ResultsError, match=pattern):
         render(view(results, "results.json"))
+
+
+def fixed_by_hand(x: float, digits: int) -> str:
+    """``digits`` decimals and no ``-0``: the convention of the report's numbers, written out."""
+    text = f"{x:.{digits}f}"
+    return text.lstrip("-") if float(text) == 0 else text
+
+
+def sci_by_hand(x: float, digits: int) -> str:
+    """``m \\times 10^{e}`` with ``digits`` decimals in the mantissa, ``0`` for 0, by hand."""
+    if x == 0:
+        return "0"
+    mant, exp = f"{x:.{digits}e}".split("e")
+    return f"{mant} \\times 10^{{{int(exp)}}}"
+
+
+def figure2_step(cell: tuple[int, int], action: str) -> tuple[tuple[int, int], float]:
+    """The gridworld of the assignment's Figure 2 (main reading), by hand: next cell, reward.
+
+    From A = (0,1) every action leads to A' = (4,1) and pays +10; from B = (0,3) to B' = (2,3),
+    +5; a move off the 5 x 5 board stays put and pays -1; every other move pays 0.
+    """
+    if cell == (0, 1):
+        return (4, 1), 10.0
+    if cell == (0, 3):
+        return (2, 3), 5.0
+    dr, dc = {"north": (-1, 0), "south": (1, 0), "east": (0, 1), "west": (0, -1)}[action]
+    r, c = cell[0] + dr, cell[1] + dc
+    if 0 <= r < 5 and 0 <= c < 5:
+        return (r, c), 0.0
+    return cell, -1.0

@@ -30,27 +30,15 @@ import pytest
 import test_q3_render_sample_kills as _base
 from bellman.reporting.claims import ClaimError
 from bellman.reporting.sections import q3
+from helpers import fixed_by_hand as _fixed
 from helpers import parse_macros
+from helpers import sci_by_hand as _sci
 from test_q3_render import FLIPS
 
 results, out = _base.results, _base.out  # the fixtures (a study run once per module)
 
 # The gridworld of the assignment's Figure 2: A = (0,1) -> A' = (4,1), B = (0,3) -> B' = (2,3).
 A, A_PRIME, B = (0, 1), (4, 1), (0, 3)
-
-
-def _fixed(x: float, digits: int) -> str:
-    """``digits`` decimals, no ``-0`` (tex.py's convention for numbers in the text)."""
-    text = f"{x:.{digits}f}"
-    return text.lstrip("-") if float(text) == 0 else text
-
-
-def _sci(x: float, digits: int) -> str:
-    """``m \\times 10^{e}`` with ``digits`` decimals in the mantissa (tex.py's ``fmt_sci``)."""
-    if x == 0:
-        return "0"
-    mant, exp = f"{x:.{digits}e}".split("e")
-    return f"{mant} \\times 10^{{{int(exp)}}}"
 
 
 # ---------------------------------------------------------------------------------------------
@@ -315,8 +303,9 @@ def _expected_numbers(g: dict) -> dict[str, dict]:
     return exp
 
 
-def test_q3_claims_log_records_each_statement_and_its_numbers(results, out):
-    record = json.loads(out["claims_q3.json"])
+def test_q3_claims_log_records_each_statement_and_its_numbers(results):
+    # Rendered here, in the test (mutmut links a test to the code its body runs).
+    record = json.loads(q3.render(copy.deepcopy(results))["claims_q3.json"])
     assert record["section"] == "q3"
     required = {d["name"]: d for d in record["claims"] if d["kind"] == "require"}
     assert sorted(required) == sorted(STATEMENTS)
@@ -327,7 +316,7 @@ def test_q3_claims_log_records_each_statement_and_its_numbers(results, out):
         assert list(d["numbers"]) == sorted(expected[name]), name  # the record's keys sorted
         for key, value in expected[name].items():
             got = d["numbers"][key]
-            assert np.shape(got) == np.shape(value), (name, key)
+            assert got is not None and np.shape(got) == np.shape(value), (name, key)
             np.testing.assert_allclose(got, value, rtol=1e-12, atol=1e-12, err_msg=name)
 
 

@@ -12,7 +12,8 @@ whole class:
    its own, at the precision the report prints it;
 2. every cell macro (argmin, argmax, the checked cell) names (row, column), on data spoiled so
    that no expected cell lies on the diagonal, where row and column could be swapped unseen;
-3. the claims log: every statement and the numbers each claim was judged on;
+3. the claims log: every statement and the numbers each claim was judged on (the test of
+   ``test_q3_render_sample3_kills.py``, which now renders in its own body);
 4. every table: its header cells, and under each header the quantity it names, recomputed
    (the recursion terms from the gridworld's rules, the gamma and policy tables' statistics
    from the value grids, rho / (1 - gamma) from rho), with the table's decimals.
@@ -31,17 +32,16 @@ import numpy as np
 import pytest
 
 from bellman.reporting.sections import q3
+from helpers import figure2_step as _step
 from helpers import parse_macros
 from test_q3_render_sample3_kills import (
     A_PRIME,
     HEADERS,
     RECURSION,
-    STATEMENTS,
     TABLE,
     TOL,
     A,
     _expected_macros,
-    _expected_numbers,
     _fixed,
     _sci,
     _table,
@@ -55,18 +55,6 @@ N = 5
 ATOL = 1e-9  # "improves a cell": more than round-off (the values differ by 0.5 or more)
 MOVES = {"north": (-1, 0), "south": (1, 0), "east": (0, 1), "west": (0, -1)}
 MARKS = {A: "A", A_PRIME: "A'", B: "B", B_PRIME: "B'"}
-
-
-def _step(cell: tuple[int, int], action: str) -> tuple[tuple[int, int], float]:
-    """The gridworld's rules, by hand: next cell and reward."""
-    if cell == A:
-        return A_PRIME, 10.0
-    if cell == B:
-        return B_PRIME, 5.0
-    r, c = cell[0] + MOVES[action][0], cell[1] + MOVES[action][1]
-    if 0 <= r < N and 0 <= c < N:
-        return (r, c), 0.0
-    return cell, -1.0
 
 
 def _cells(grid) -> list[tuple[float, int, int]]:
@@ -188,23 +176,8 @@ def test_q3_cell_macros_name_row_then_column_off_the_diagonal(results):  # noqa:
 
 
 # ---------------------------------------------------------------------------------------------
-# 3. The claims log.
-
-
-def test_q3_claims_log_statements_and_numbers_rendered_here(results):  # noqa: F811
-    record = json.loads(_render(results)["claims_q3.json"])
-    assert record["section"] == "q3"
-    required = {d["name"]: d for d in record["claims"] if d["kind"] == "require"}
-    assert sorted(required) == sorted(STATEMENTS)
-    expected = _expected_numbers(results["gridworld"])
-    for name, d in required.items():
-        assert d["statement"] == STATEMENTS[name], name
-        assert d["holds"] is True, name
-        assert sorted(d["numbers"]) == sorted(expected[name]), name
-        for key, value in expected[name].items():
-            got = d["numbers"][key]
-            assert got is not None and np.shape(got) == np.shape(value), (name, key)
-            np.testing.assert_allclose(got, value, rtol=1e-12, atol=1e-12, err_msg=name)
+# 3. The claims log: ``test_q3_claims_log_records_each_statement_and_its_numbers`` of
+#    ``test_q3_render_sample3_kills.py`` (it renders in its own body since this sample).
 
 
 # ---------------------------------------------------------------------------------------------

@@ -33,7 +33,9 @@ import test_q6_render_sample3_kills as _base
 from bellman import paths
 from bellman.reporting.claims import ClaimError
 from bellman.reporting.sections import q6
+from helpers import fixed_by_hand as _fixed
 from helpers import parse_macros
+from helpers import sci_by_hand as _sci
 
 fragment, results = _base.fragment, _base.results  # the fixtures (the study run once per module)
 
@@ -47,20 +49,6 @@ WORDS = {"0.5": "Half", "0.9": "Nine", "0.99": "NinetyNine"}
 VALUE = 2  # values and worths are quoted to two decimals ("v_*(A) = 24.42"), like the tables
 ERROR = 1  # errors and differences: two significant digits (fmt_sci with 1 decimal)
 TOL = 0  # tolerances and the ratio gap: one significant digit (fmt_sci with no decimal)
-
-
-def _fixed(x: float, digits: int) -> str:
-    """``digits`` decimals, no ``-0`` (tex.py's ``fmt``)."""
-    text = f"{x:.{digits}f}"
-    return text.lstrip("-") if float(text) == 0 else text
-
-
-def _sci(x: float, digits: int) -> str:
-    """``m \\times 10^{e}`` with ``digits`` decimals in the mantissa (tex.py's ``fmt_sci``)."""
-    if x == 0:
-        return "0"
-    mant, exp = f"{x:.{digits}e}".split("e")
-    return f"{mant} \\times 10^{{{int(exp)}}}"
 
 
 def _int(n: int) -> str:

@@ -29,6 +29,7 @@ import pytest
 
 import test_q6_render_sample5_kills as _s5
 from bellman.reporting.sections import q6
+from helpers import figure2_step as _step
 
 fragment = _s5.fragment  # the fixture (the study run once per module)
 N, SPECIAL, WORDS = _s5.N, _s5.SPECIAL, _s5.WORDS
@@ -255,18 +256,6 @@ def test_q6_closed_forms_table_columns_hold_what_their_headers_name(fragment):
     assert len(body) == 4
     for j, name in enumerate(header):
         assert [row[j] for row in body] == cols[name], name
-
-
-def _step(cell: tuple[int, int], action: str) -> tuple[tuple[int, int], float]:
-    """Figure 2, main reading: A -> A' (+10), B -> B' (+5), off the board stays (-1), else 0."""
-    if cell == A:
-        return A_PRIME, 10.0
-    if cell == B:
-        return B_PRIME, 5.0
-    r, c = cell[0] + MOVES[action][0], cell[1] + MOVES[action][1]
-    if 0 <= r < N and 0 <= c < N:
-        return (r, c), 0.0
-    return cell, -1.0
 
 
 def test_q6_qstar_table_columns_hold_what_their_headers_name(fragment):
