@@ -52,6 +52,8 @@ def _client(root, **how):
 
     class Client:
         def __init__(self, nb, **kwargs):
+            if "seen" in how:
+                how["seen"].update(nb=nb, kwargs=kwargs)
             self.nb = nb
             self.env = None
             self.code_cells_executed = 0
@@ -233,3 +235,18 @@ def test_the_same_notebook_without_a_fault_runs(project, monkeypatch, capsys):  
     path = os.pathsep.join([str(Path(sys.prefix) / "share" / "jupyter"), "/user/jupyter"])
     assert env["JUPYTER_PATH"] == path
     assert seen["lookup"] == path
+    # The client gets the notebook read from the file, the per-cell timeout given (60 s), the
+    # project's kernelspec, no timing metadata (no clock readings in the copy), and stops at
+    # the first failing cell (module docstring); resources are checked in sample 4's file.
+    assert [c.source for c in seen["nb"].cells] == [
+        "# Title",
+        "\n  \nsave()  # In [1]\nmore()",
+        "plot()",
+    ]
+    kwargs = {k: v for k, v in seen["kwargs"].items() if k != "resources"}
+    assert kwargs == {
+        "timeout": 60,
+        "kernel_name": "bellman",
+        "record_timing": False,
+        "allow_errors": False,
+    }
