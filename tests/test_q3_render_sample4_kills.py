@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import copy
 
+import numpy as np
 import pytest
 
 from bellman.reporting.claims import ClaimError
@@ -40,7 +41,8 @@ def test_q3_long_run_rho_columns_have_two_decimals(results):  # noqa: F811
         row["rho_over_one_minus_gamma"] = 1.23456
     for row in g["long_run"]["up"]["mean_value_by_gamma"].values():
         row["rho_over_one_minus_gamma"] = 6.54321
-    table = q3._long_run_tables(g)["q3_long_run.tex"]
+    stationary = np.asarray(g["long_run"]["uniform"]["stationary"])
+    table = q3._long_run_tables(g, stationary)["q3_long_run.tex"]
     n_rows = len(g["long_run"]["uniform"]["mean_value_by_gamma"])
     assert table.count("$1.23$") == n_rows and "$1.235$" not in table
     assert table.count("$6.54$") == n_rows and "$6.543$" not in table

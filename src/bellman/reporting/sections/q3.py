@@ -85,10 +85,12 @@ def render(results: dict[str, Any]) -> dict[str, str]:
     """Render Q3's macros and tables from ``results['gridworld']``."""
     g = results["gridworld"]
     out: dict[str, str] = {}
+    # The value tables and the stationary distribution, read (and checked) once.
     tables = {
         key: lookup(g, key, shape=_GRID)
         for key in ("v_uniform", "v_up", "v_uniform_enter", "v_up_enter")
     }
+    tables["stationary"] = lookup(g, "long_run.uniform.stationary", shape=_GRID)
     rc = g["recursion_check"]
     cell = rc["uniform"]["cell"]
     m = [
@@ -182,14 +184,15 @@ def render(results: dict[str, Any]) -> dict[str, str]:
         rows,
         align="llrrrrr",
     )
-    m += _claims(g, c := Claims("q3"))
-    out.update(_long_run_tables(g))
+    m += _claims(g, c := Claims("q3"), tables)
+    out.update(_long_run_tables(g, tables["stationary"]))
     out["q3_macros.tex"] = "".join(m)
     out["claims_q3.json"] = c.record()
     return out
 
 
-def _long_run_tables(g: dict[str, Any]) -> dict[str, str]:
+def _long_run_tables(g: dict[str, Any], d: np.ndarray) -> dict[str, str]:
+    """The long-run table and the grid of ``d``, the uniform policy's stationary distribution."""
     lr = g["long_run"]
     rows = []
     gammas = sorted(lr["uniform"]["mean_value_by_gamma"].values(), key=lambda x: x["gamma"])
@@ -216,20 +219,21 @@ def _long_run_tables(g: dict[str, Any]) -> dict[str, str]:
         r"mean $v_{\text{up}}$",
         r"$\rho_{\text{up}}/(1-\gamma)$",
     ]
-    d = lookup(lr, "uniform.stationary", shape=_GRID)
     return {
         "q3_long_run.tex": tabular(header, rows, align="rrrrrrr"),
         "q3_stationary.tex": grid_tabular(d, digits=3, marks=MARKS),
     }
 
 
-def _claims(g: dict[str, Any], c: Claims) -> list[str]:
-    """Decide every sentence of q3.tex about these numbers; return the macros they need."""
+def _claims(g: dict[str, Any], c: Claims, tables: dict[str, np.ndarray]) -> list[str]:
+    """Decide every sentence of q3.tex about these numbers; return the macros they need.
+
+    ``tables`` holds the checked value tables of :func:`render` and the stationary distribution.
+    """
     world = _WORLD
     n = world.size
     a, b, a_prime = world.a, world.b, world.a_prime
-    v_uni = lookup(g, "v_uniform", shape=_GRID)
-    v_up = lookup(g, "v_up", shape=_GRID)
+    v_uni, v_up = tables["v_uniform"], tables["v_up"]
     m: list[str] = []
 
     # "Do these values make sense?" -- the uniform policy.
@@ -419,7 +423,7 @@ def _claims(g: dict[str, Any], c: Claims) -> list[str]:
     m.append(c.word("QThreeHandAboveWords", above == n * n, "every one", f"{above}", above=above))
 
     # The alternate interpretation.
-    v_enter = lookup(g, "v_uniform_enter", shape=_GRID)
+    v_enter = tables["v_uniform_enter"]
     hi = tuple(int(i) for i in np.unravel_index(np.argmax(v_enter), v_enter.shape))
     c.require(
         "enter_max_next_to_a",
@@ -461,7 +465,7 @@ def _claims(g: dict[str, Any], c: Claims) -> list[str]:
     rows = sorted(lr["uniform"]["mean_value_by_gamma"].values(), key=lambda x: x["gamma"])
     means = [r["mean"] for r in rows]
     m += [macro("QThreeRhoUniform", fmt(rho, 4)), macro("QThreeRhoUp", fmt(rho_up, 2))]
-    d = lookup(lr, "uniform.stationary", shape=_GRID)
+    d = tables["stationary"]
     income = world.reward_a * d[a] + world.reward_b * d[b]
     walls = rho - income
     c.require(

@@ -339,9 +339,10 @@ def _claims(g: dict[str, Any], c: Claims, v_star: np.ndarray, v_enter: np.ndarra
     world, world_enter = Gridworld(), Gridworld(interpretation="enter")
     cf, cfe = g["closed_forms"]["in"], g["closed_forms"]["enter"]
     steps_a = lookup(cf, "steps_to.A", shape=_grid(world))
+    to_b = _heads_for_b(cf, world)
     for t in g["trajectories"]:
         r, col = t["start"]
-        if tuple(t["start"]) in _heads_for_b(cf, world) or tuple(t["start"]) == world.b:
+        if tuple(t["start"]) in to_b or tuple(t["start"]) == world.b:
             continue
         first = next(i for i, x in enumerate(t["rewards"]) if x > 0) + 1
         c.require(
@@ -352,7 +353,6 @@ def _claims(g: dict[str, Any], c: Claims, v_star: np.ndarray, v_enter: np.ndarra
             first_reward_step=first,
             shortest=int(steps_a[r, col]),
         )
-    to_b = _heads_for_b(cf, world)
     corner = (0, world.size - 1)
     c.require(
         "only_corner_heads_for_b",
