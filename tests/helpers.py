@@ -172,3 +172,32 @@ def figure2_step(cell: tuple[int, int], action: str) -> tuple[tuple[int, int], f
     if 0 <= r < 5 and 0 <= c < 5:
         return (r, c), 0.0
     return cell, -1.0
+
+
+class RecordingBar:
+    """A stand-in progress bar: the keyword arguments it was made with, and how far it went."""
+
+    def __init__(self, **kwargs) -> None:
+        self.kwargs, self.n = kwargs, 0
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> bool:
+        return False
+
+    def update(self, k: int = 1) -> None:
+        """Advance by ``k`` steps, as tqdm's ``update``."""
+        self.n += k
+
+
+def record_progress_bars(monkeypatch, module) -> list[RecordingBar]:
+    """Make ``module.progress_bar`` return :class:`RecordingBar`\\ s; the list of those made."""
+    made: list[RecordingBar] = []
+
+    def make(**kwargs) -> RecordingBar:
+        made.append(RecordingBar(**kwargs))
+        return made[-1]
+
+    monkeypatch.setattr(module, "progress_bar", make)
+    return made

@@ -25,6 +25,7 @@ import bellman.experiments.cartpole as cp
 import bellman.experiments.cartpole_batched as cb
 from bellman.learning.schedules import Constant, LinearDecay
 from helpers import raises_exactly as _raises
+from helpers import record_progress_bars
 
 #: A small setup: one-bin cart variables, 4 x 4 pole bins, a handful of short episodes.
 TINY = cp.CartPoleConfig(bins=(1, 1, 4, 4), n_episodes=4, seeds=(3, 5), eval_episodes=2)
@@ -139,23 +140,7 @@ def test_sensitivity_summary_of_a_hand_made_grid():
 
 
 def test_sensitivity_counts_every_episode_on_its_progress_bar(monkeypatch):
-    bars = []
-
-    class Bar:
-        def __init__(self, **kwargs):
-            self.kwargs, self.n = kwargs, 0
-            bars.append(self)
-
-        def __enter__(self):
-            return self
-
-        def __exit__(self, *exc):
-            return False
-
-        def update(self, k=1):
-            self.n += k
-
-    monkeypatch.setattr(cb, "progress_bar", lambda **kw: Bar(**kw))
+    bars = record_progress_bars(monkeypatch, cb)
     out = cb.sensitivity(
         TINY, [(1, 1, 4, 4), (1, 1, 2, 2)], [Constant(0.3)], seeds=[1, 2], n_episodes=3
     )

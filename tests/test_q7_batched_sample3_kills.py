@@ -16,6 +16,7 @@ import bellman.experiments.cartpole as cp
 import bellman.experiments.cartpole_batched as cb
 from bellman.validation import describe
 from helpers import raises_exactly as _raises
+from helpers import record_progress_bars
 
 
 def _config(name: str, seeds: tuple[int, ...], n_episodes: int) -> cp.CartPoleConfig:
@@ -33,28 +34,9 @@ def test_run_many_refuses_what_is_not_a_sequence_of_configs_in_full(configs, sho
     _raises(f"configs must be a sequence of CartPoleConfig, got {shown}", cb.run_many, configs)
 
 
-class _Bar:
-    """A stand-in progress bar recording how it was made and how far it was advanced."""
-
-    made: list[_Bar] = []
-
-    def __init__(self, **kwargs):
-        self.kwargs, self.n = kwargs, 0
-        _Bar.made.append(self)
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        return False
-
-    def update(self, k=1):
-        self.n += k
-
-
-def _stand_ins(monkeypatch):
-    _Bar.made = []
-    monkeypatch.setattr(cb, "progress_bar", lambda **kw: _Bar(**kw))
+def _stand_ins(monkeypatch) -> list:
+    """Stand-in progress bars and trainer; the list of the bars made."""
+    bars = record_progress_bars(monkeypatch, cb)
 
     def fake_train_many(configs, progress=None, slots=None, tail=None):
         # Every agent "trains" one episode of 9 frames on a zero table.
@@ -64,13 +46,14 @@ def _stand_ins(monkeypatch):
         ]
 
     monkeypatch.setattr(cb, "train_many", fake_train_many)
+    return bars
 
 
 def test_run_many_s_bar_names_the_setups_counts_every_episode_and_is_cleared(monkeypatch):
-    _stand_ins(monkeypatch)
+    bars = _stand_ins(monkeypatch)
     configs = [_config("a", (0, 1), 3), _config("b", (5,), 4), _config("a", (2,), 2)]
     out = cb.run_many(configs, progress=False)
-    (bar,) = _Bar.made
+    (bar,) = bars
     # Names without repeats, in order: "a, b" (4 characters, under 40). Total: one step per
     # episode of every seed, 2 * 3 + 1 * 4 + 1 * 2 = 12. leave=False: the bar is cleared.
     assert bar.kwargs == {
@@ -84,13 +67,13 @@ def test_run_many_s_bar_names_the_setups_counts_every_episode_and_is_cleared(mon
 
 
 def test_run_many_s_bar_counts_the_setups_when_their_names_are_long(monkeypatch):
-    _stand_ins(monkeypatch)
+    bars = _stand_ins(monkeypatch)
     long_a, long_b = "a" * 20, "b" * 20  # "a...a, b...b": 42 characters, 40 or more
     cb.run_many([_config(long_a, (0,), 1), _config(long_b, (1,), 1)], progress=True)
-    (bar,) = _Bar.made
+    (bar,) = bars
     assert bar.kwargs["desc"] == "CartPole 2 setups (batched)"
     assert bar.kwargs["enabled"] is True and bar.kwargs["leave"] is False
     # Just under the limit: 19 + 2 + 18 = 39 characters, still named.
-    _Bar.made = []
+    bars.clear()
     cb.run_many([_config("a" * 19, (0,), 1), _config("b" * 18, (1,), 1)], progress=False)
-    assert _Bar.made[0].kwargs["desc"] == f"CartPole {'a' * 19}, {'b' * 18} (batched)"
+    assert bars[0].kwargs["desc"] == f"CartPole {'a' * 19}, {'b' * 18} (batched)"
