@@ -30,6 +30,7 @@ from bellman.planning import (
     policy_from_mask,
     policy_iteration,
     q_from_v,
+    stopping_threshold,
     value_iteration,
 )
 
@@ -189,7 +190,7 @@ def test_q2_gamma_one_is_refused_unless_the_policy_terminates(proper):
     for call in (policy_evaluation, iterative_policy_evaluation):
         with pytest.raises(ValueError, match=f"^{call.__name__}: gamma = 1 needs the policy pi"):
             call(mdp, [[1.0, 0.0], [1.0, 0.0]])
-    none = "^iterative_policy_evaluation: gamma = 1 needs terminal .* probability 1; this MDP has"
+    none = "^iterative_policy_evaluation: gamma = 1 needs terminal .* policy reaches with probab"
     with pytest.raises(ValueError, match=none):
         iterative_policy_evaluation(_swap(1.0), [[1.0], [1.0]])
 
@@ -381,6 +382,9 @@ def test_q5_every_iterate_and_residual_by_hand(two_state):
     with pytest.raises(ConvergenceError, match=gave_up) as info:
         value_iteration(two_state(), max_iter=3)
     assert (info.value.iterations, info.value.residual, info.value.tol) == (3, 0.5, 1e-10)
+    # the residual that guarantees tol: tol (1 - gamma) / gamma; gamma 0 is exact, 1 has none
+    thresholds = [stopping_threshold(g, 0.5) for g in (0.0, 0.5, 0.75, 1.0)]
+    assert thresholds == [np.inf, 0.5, 1 / 6, 0.5]
     zero = value_iteration(two_state(gamma=0.0), tol=1e-300)
     assert zero.iterations == 1
     assert_array_equal(zero.values, [1.0, 2.0])

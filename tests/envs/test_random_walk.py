@@ -112,7 +112,7 @@ REFUSED = [
     (lambda: Episode("ab", [0.0]), "^states must be a 1-d array of integer states, got 'ab'"),
     (lambda: Episode(None, [0.0]), "^states must be a 1-d array of integer states, got None"),
     (lambda: Episode([0, 1], [0.0, 1.0]), r"^an episode needs T \+ 1 states and T rewards, got"),
-    (lambda: Episode([[0, 1]], [0.0]), r"^an episode needs T \+ 1 states and T rewards"),
+    (lambda: Episode([[0], [1]], [0.0]), r"^an episode needs T \+ 1 states and T rewards"),
     (lambda: Episode([0.0, 1.0], [0.0]), "^states must be integers, got dtype float64"),
     (lambda: Episode([-1, 1], [0.0]), "^states must be non-negative indices, got -1"),
     (lambda: Episode([0, 1], [np.nan]), "^rewards must contain only finite numbers"),

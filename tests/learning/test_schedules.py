@@ -69,7 +69,8 @@ def test_q7_parameters_are_stored_as_python_numbers_and_the_defaults_are_the_doc
     assert s.to_dict() == {"kind": "inverse_time", "start": 0.5, "scale": 4.0, "power": 1.0,
                            "minimum": 0.0}  # fmt: skip
     assert type(s.start) is float and type(s.scale) is float
-    assert LogarithmicDecay(minimum=0.1, ratio=25).start == 1.0
+    log = LogarithmicDecay(minimum=0, ratio=np.int64(25))
+    assert log.start == 1.0 and type(log.ratio) is float and type(log.minimum) is float
     assert ExponentialDecay(start=1, rate=0.5).minimum == 0.0
     assert type(LinearDecay(start=1, end=0, steps=np.int64(3)).steps) is int
     assert (

@@ -100,11 +100,8 @@ class Gridworld:
         cell off the grid -- is refused with a ``ValueError`` naming ``name`` and showing
         the value as it was given.
         """
-        coords = cell
-        if isinstance(cell, np.ndarray) and cell.ndim == 1:
-            coords = tuple(cell.tolist()) if cell.dtype.kind in "iu" else tuple(cell)
-        elif isinstance(cell, list):
-            coords = tuple(cell)
+        listed = isinstance(cell, list) or (isinstance(cell, np.ndarray) and cell.ndim == 1)
+        coords = tuple(cell) if listed else cell
         expected = f"a (row, col) cell of two integers inside the {self.size}x{self.size} grid"
         ok = (
             isinstance(coords, tuple)
