@@ -62,6 +62,8 @@ NUMBERS = {
     "QThreeACycleValue": lambda r: _g(r)["cycles"]["a"]["value"],
     "QThreeACycleSteps": lambda r: _g(r)["cycles"]["a"]["cycle_steps"],
     "QThreeACycleMoves": lambda r: _g(r)["cycles"]["a"]["cycle_steps"] - 1,
+    "QThreeUpMiddleUp": lambda r: _grid(r, "v_up")[0, 2],
+    "QThreeUpMiddleUniform": lambda r: _grid(r, "v_uniform")[0, 2],
     "QThreeBCycleSteps": lambda r: _g(r)["cycles"]["b"]["cycle_steps"],
     "QThreeHandAtB": lambda r: np.asarray(_comp(r, "toward_a")["values"])[B],
     "QThreeNorthWallTop": lambda r: _g(r)["cycles"]["wall"]["value"],
@@ -126,6 +128,7 @@ TEXTS = {
     "QThreeNorthWallColumns": lambda r: _list_text(
         _comp(r, "north")["columns_first_reaching"]["none"]
     ),
+    "QThreeUpMiddle": lambda r: "(0,2)",
     "QThreeHandBColumnsWord": lambda r: "columns",
     "QThreeHandAboveWords": lambda r: "every one",
 }
@@ -260,7 +263,14 @@ def test_q3_compared_numbers_are_printed_alike(gridworld_results, macros, digits
     pairs = [(f"QThreeRec{n}Sum", f"QThreeRec{n}V") for n in ("Uniform", "Up", "UniformAtA")]
     pairs += [("QThreeNegMean", "QThreeNegRho"), ("QThreeLongRunMeanMax", "QThreeLongRunRhoMax")]
     pairs += [("QThreeUpMean", "QThreeUniformMean"), ("QThreeUpAtA", "QThreeUniformAtA")]
-    pairs += [("QThreeSmallGammaAtB", "QThreeSmallGammaRestMax")]
+    pairs += [
+        ("QThreeSmallGammaAtB", "QThreeSmallGammaRestMax"),
+        ("QThreeSpreadMin", "QThreeSpreadMax"),
+    ]
+    pairs += [
+        ("QThreeMaxResidualUniform", "QThreeMaxResidualUp"),
+        ("QThreeIterTol", "QThreeRoundingTol"),
+    ]
     for a, b in pairs:
         assert digits(m[a]) == digits(m[b]), (a, b)
 
@@ -273,6 +283,7 @@ def test_q3_render_decides_exactly_the_claims_the_prose_names(gridworld_results,
     assert required == named
     assert all(f"\\{w}" in tex for w in words)
     assert all(d["holds"] for d in record["claims"])
+    assert all(v is not None for d in record["claims"] for v in d["numbers"].values())
 
 
 def _set(path, value):
@@ -304,6 +315,7 @@ FLIPS = {
     "q3-uniform-edges-below-inward": _set(("uniform_edges", "below_inward"), lambda n: n - 1),
     "q3-up-better-almost-everywhere": _set(("up_vs_uniform", "tied"), [[1, 1]]),
     "q3-up-losers-beside-a-b": _set(("up_vs_uniform", "worse_borders"), lambda x: [[], *x[1:]]),
+    "q3-up-middle-gains": _set_cell(("v_up",), (0, 2), 0.0),
     "q3-up-rides-a-part-time": _set(("cycles", "a", "value"), 14.0),
     "q3-enter-best-next-to-a": _set(("extreme_cells", "v_uniform_enter", "argmax"), [[2, 2]]),
     "q3-recursion-centre": _set(("recursion_check", "uniform", "difference"), 1e-9),
@@ -339,6 +351,17 @@ FLIPS = {
 #: More edits at a claim's boundary: the predicate's comparison is strict.
 EDGES = [
     ("q3-walls-outweigh-a-b", _set(("long_run", "uniform", "average_reward"), 0.0)),
+    (
+        "q3-uniform-edges-below-inward",
+        _set(("uniform_edges",), {"edge_cells": 0, "below_inward": 0}),
+    ),
+    (
+        "q3-spread-small",
+        _set(
+            ("long_run", "uniform", "mean_value_by_gamma", "0.9999", "spread_share"),
+            q3.SMALL_SPREAD_SHARE,
+        ),
+    ),
     (
         "q3-small-gamma-a-b-best",
         lambda r: _g(r)["gamma_sweep"]["0.5"]["v_uniform_rest"].update(

@@ -66,6 +66,13 @@ NUMBERS = {
     "QSixVCornerNEviaB": lambda r: _cf(r, "in", "value_via", "B", 0, 4),
     "QSixVCornerNEviaA": lambda r: _cf(r, "in", "value_via", "A", 0, 4),
     "QSixCornerPowA": lambda r: _cf(r, "in", "steps_to", "A", 0, 4) - 1,
+    "QSixCycleA": lambda r: _cf(r, "in", "steps", "A'->A"),
+    "QSixCycleB": lambda r: _cf(r, "in", "steps", "B'->B"),
+    "QSixCycleAEnter": lambda r: _cf(r, "enter", "steps", "A'->A"),
+    "QSixCycleBEnter": lambda r: _cf(r, "enter", "steps", "B'->B"),
+    "QSixHeadA": lambda r: sum(h == "A" for row in _cf(r, "in", "heads_for") for h in row),
+    "QSixHeadBMain": lambda r: sum(h == "B" for row in _cf(r, "in", "heads_for") for h in row),
+    "QSixHeadBEnter": lambda r: sum(h == "B" for row in _cf(r, "enter", "heads_for") for h in row),
 }
 for _key, _w in WORDS.items():
     NUMBERS[f"QSixGamma{_w}"] = lambda r, k=_key: float(k)
@@ -109,10 +116,15 @@ def test_q6_value_grids_and_q_table_print_their_data(gridworld_results, cells, p
         ("v_star", "q6_vstar_table.tex"),
         ("v_star_enter", "q6_vstar_enter_table.tex"),
     ):
+        world, grid = (MAIN if key == "v_star" else ALT), cells(out[file])
+        marks = {world.a: "A", world.a_prime: "A$'$", world.b: "B", world.b_prime: "B$'$"}
         for (r, c), v in np.ndenumerate(np.asarray(g[key])):
-            printed(cells(out[file])[r][c], v, f"{key}[{r},{c}]")
+            printed(grid[r][c], v, f"{key}[{r},{c}]")
+            mark = marks.get((r, c))
+            assert grid[r][c].startswith(f"\\textsuperscript{{{mark}}}") == (mark is not None)
     q, rows = np.asarray(g["q_star"]), cells(out["q6_qstar_table.tex"])
     half = len(rows)
+    assert half == 13 and rows[-1][5:] == [""] * 5  # 25 cells in two columns, the last one short
     for s in range(25):
         row, col = (rows[s], 0) if s < half else (rows[s - half], 5)
         r, c = divmod(s, 5)
@@ -131,8 +143,8 @@ def test_q6_trajectory_and_closed_form_tables_print_their_data(gridworld_results
     ):
         rows = cells(out[file])
         assert len(rows) == len(g[key])
-        for row, t in zip(rows, g[key], strict=True):
-            assert row[1] == "({},{})".format(*t["start"])
+        for i, (row, t) in enumerate(zip(rows, g[key], strict=True), start=1):
+            assert row[:2] == [str(i), "({},{})".format(*t["start"])]
             assert row[2].startswith(" ".join("({},{})".format(*x) for x in t["cells"]))
             assert row[3] == " ".join(f"{x:.0f}" for x in t["rewards"])
             printed(row[4], t["discounted_return"], key)
@@ -156,6 +168,7 @@ def test_q6_render_decides_exactly_the_claims_the_prose_names(gridworld_results,
     record = json.loads(q6.render(gridworld_results)["claims_q6.json"])
     assert {d["name"] for d in record["claims"]} == prose("q6")[0]
     assert all(d["holds"] and d["kind"] == "require" for d in record["claims"])
+    assert all(v is not None for d in record["claims"] for v in d["numbers"].values())
 
 
 def _set(path, value):
@@ -209,10 +222,28 @@ FLIPS = {
     "q6-enter-right-columns-head-for-b": _set((_CF, "enter", "heads_for", 4, 3), "A"),
     "q6-closed-forms-agree": _set((_CF, "enter", "max_abs_diff_by_gamma", "0.99"), 2e-10),
     "q6-b-prime-changes-mind": _set((_CF, "in", "target_by_gamma", "0.5", "B"), "A"),
+    "q6-enter-cycles-exactly-twice": _both(
+        _set((_CF, "in", "steps", "B'->B"), 4), _set((_CF, "enter", "steps", "B'->B"), 3)
+    ),
     "q6-a-pays-more": _both(
         _set((_CF, "in", "steps", "B'->B"), 2), _set((_CF, "enter", "steps", "B'->B"), 1)
     ),
 }
+
+
+def _sweeps_log_at_the_factor(results):
+    b = results["gridworld"]["vi_bound_by_gamma"]
+    b["0.99"]["sweeps_times_log"] = q6.SWEEPS_LOG_FACTOR * min(
+        b[k]["sweeps_times_log"] for k in ("0.5", "0.9")
+    )
+
+
+#: More edits at a claim's boundary (the predicate's comparison is strict).
+EDGES = [
+    ("q6-sweeps-like-one-over-log", _sweeps_log_at_the_factor),
+    ("q6-main-closed-form", _set((_CF, "in", "target", "B"), "B")),
+    ("q6-sweeps-like-one-over-log", _set(("vi_iterations_by_gamma", "0.9"), 38)),
+]  # fmt: skip
 
 
 def test_q6_every_claim_has_a_flip(gridworld_results):
@@ -220,12 +251,18 @@ def test_q6_every_claim_has_a_flip(gridworld_results):
     assert set(FLIPS) == {d["name"] for d in record["claims"]}
 
 
-@pytest.mark.parametrize("name", sorted(FLIPS))
-def test_q6_claim_refused_when_the_data_contradict_it(gridworld_results, name):
-    FLIPS[name](gridworld_results)
+@pytest.mark.parametrize(("name", "edit"), [*sorted(FLIPS.items()), *EDGES])
+def test_q6_claim_refused_when_the_data_contradict_it(gridworld_results, name, edit):
+    edit(gridworld_results)
     with pytest.raises(ClaimError) as err:
         q6.render(gridworld_results)
     assert err.value.claim == name and err.value.section == "q6"
+
+
+def test_q6_one_start_is_enough(gridworld_results, macros):
+    for key in ("trajectories", "trajectories_enter"):
+        del gridworld_results["gridworld"][key][1:]
+    assert macros(q6.render(gridworld_results)["q6_macros.tex"])["QSixNStarts"] == "1"
 
 
 def test_q6_refuses_an_unknown_discount_and_a_table_of_the_wrong_shape(gridworld_results):
@@ -277,5 +314,6 @@ def test_q6_compared_numbers_are_printed_alike(gridworld_results, macros, digits
     pairs = [("QSixVCornerNEviaB", "QSixVCornerNEviaA"), ("QSixVA", "QSixWA"), ("QSixVB", "QSixWB")]
     pairs += [("QSixVIPIDiff", "QSixVIPIDiffEnter"), ("QSixInPlaceDiff", "QSixInPlaceDiffEnter")]
     pairs += [("QSixSweepsLogMin", "QSixSweepsLogMax"), ("QSixClosedDiff", "QSixClosedDiffEnter")]
+    pairs += [("QSixFinalErrorNine", "QSixVIPIDiff"), ("QSixVBprime", "QSixVAprime")]
     for a, b in pairs:
         assert digits(m[a]) == digits(m[b]), (a, b)
