@@ -1,9 +1,4 @@
-"""The extra credit's studies (bellman.experiments.random_walk), by routes independent of them.
-
-The vectorized studies against the plain one-episode algorithms, the start-state returns
-against the returns computed literally, the episode-length closed form against a linear solve
-of the walk, and what ``to_dict`` reads off the curves against the curves themselves.
-"""
+"""The EC studies (bellman.experiments.random_walk), each checked by a route independent of it."""
 
 from __future__ import annotations
 
@@ -45,21 +40,19 @@ WALK5 = RandomWalk(5, left_reward=-1.0, right_reward=1.0)
 BV = BiasVarianceConfig(n_states=5, n_samples=400, seed=7, ns=(1, 2, 64), lambdas=(0.0, 0.5, 1.0))
 
 
-@pytest.fixture(scope="module")
-def small():
+def small():  # computed in each test (not a fixture): mutation testing then sees every use
     res = run(SMALL)
     return res, json.loads(dumps_json(res.to_dict()))
 
 
-@pytest.fixture(scope="module")
 def bias_variance():
     res = run_bias_variance(BV)
     return res, json.loads(dumps_json(res.to_dict()))
 
 
-def test_ec_run_equals_the_one_episode_algorithms(small):
+def test_ec_run_equals_the_one_episode_algorithms():
     """Each curve is the one-episode learners' RMS error, run by run, on the seeded episodes."""
-    res, out = small
+    res, out = small()
     walk, truth = WALK5, WALK5.true_values()
     runs = [walk.episodes(np.random.default_rng(s), 4) for s in np.random.SeedSequence(3).spawn(3)]
     assert res.mean_episode_length == pytest.approx(np.mean([e.length for r in runs for e in r]))
@@ -87,9 +80,9 @@ def test_ec_run_equals_the_one_episode_algorithms(small):
     assert_allclose(out["n_step_rms"]["3"]["0"], np.sqrt(np.mean(truth**2)), rtol=1e-12)
 
 
-def test_ec_to_dict_reads_its_numbers_off_the_curves(small):
+def test_ec_to_dict_reads_its_numbers_off_the_curves():
     """Best step sizes, best n and lambda, shared step sizes, the Monte Carlo gap, closed forms."""
-    res, out = small
+    res, out = small()
     alphas = np.array(SMALL.alphas)
     for table, best, params in (
         ("n_step_rms", "n_step_best", SMALL.ns),
@@ -111,7 +104,7 @@ def test_ec_to_dict_reads_its_numbers_off_the_curves(small):
         assert out["shared_best_alpha"][kind] == shared_runs(list(params), a)
     gap = np.abs(res.n_step_rms[SMALL.ns.index(64)] - res.lambda_return_rms[-1]).max()
     assert out["max_n_monte_carlo_gap"] == pytest.approx(gap, rel=1e-15)
-    assert out["smallest_positive_alpha"] == 0.05
+    assert out["smallest_positive_alpha"] == 0.05 and out["config"]["ns"] == list(SMALL.ns)
     assert out["true_values_gap"] <= 1e-15
     length = out["episode_length"]
     assert length["start_position"] == 3 and length["n_episodes"] == 12
@@ -150,12 +143,12 @@ def test_ec_minimizers_and_shared_runs_list_every_tie(values):
             assert any(params[i - 1] in r and params[i] in r for r in runs)
 
 
-def test_ec_same_seed_same_bytes(small, bias_variance):
+def test_ec_same_seed_same_bytes():
     """Both studies are reproducible to the bit; another seed changes the curves."""
-    assert dumps_json(run(SMALL).to_dict()) == dumps_json(small[0].to_dict())
-    assert dumps_json(run_bias_variance(BV).to_dict()) == dumps_json(bias_variance[0].to_dict())
+    assert dumps_json(run(SMALL).to_dict()) == dumps_json(small()[1])
+    assert dumps_json(run_bias_variance(BV).to_dict()) == dumps_json(bias_variance()[1])
     other = RandomWalkConfig(**{**SMALL.__dict__, "seed": 4})
-    assert json.loads(dumps_json(run(other).to_dict()))["n_step_rms"] != small[1]["n_step_rms"]
+    assert json.loads(dumps_json(run(other).to_dict()))["n_step_rms"] != small()[1]["n_step_rms"]
 
 
 @pytest.mark.parametrize("gamma", [0.7, 1.0])
@@ -176,9 +169,9 @@ def test_ec_start_returns_match_the_returns_written_out(rng, gamma):
             assert_allclose(Gl[b, j], want, rtol=1e-12, atol=1e-12)
 
 
-def test_ec_bias_variance_tables_and_what_they_record(bias_variance):
+def test_ec_bias_variance_tables_and_what_they_record():
     """The summary of each table, its least points, and the true estimate's zero bias."""
-    res, out = bias_variance
+    res, out = bias_variance()
     truth = WALK5.true_values()
     assert out["monte_carlo_variance"] == pytest.approx(np.mean(1 - truth**2), rel=1e-15)
     for name in BV.estimates:
@@ -235,8 +228,9 @@ BAD_CONFIGS = [
     ("config", "field", "value"), [(c, f, v) for c, f, vs in BAD_CONFIGS for v in vs]
 )
 def test_ec_bad_settings_are_named(config, field, value):
-    with pytest.raises(ValueError, match=field):
+    with pytest.raises(ValueError, match=rf"^{field}(\[\d+\])? must"):
         config(**{field: value})
+    assert BiasVarianceConfig(n_samples=2).n_samples == 2  # the least a sample variance takes
 
 
 def _one_episode_batch():
@@ -247,6 +241,11 @@ def _one_episode_batch():
     ("make", "match"),
     [
         (lambda: episode_length_moments(5, 5), "start.*\\[0, 4\\]"),
+        (lambda: RandomWalkConfig(n_states=4), "^n_states must be a positive odd integer, got 4"),
+        (lambda: RandomWalkConfig(lambdas=(0.5, 0.5)), "^lambdas must not repeat"),
+        (lambda: minimizers([1], [[0.5]]), "^values must"),
+        (lambda: rms_totals(SMALL, 5, None, (1,)), "batches.*non-empty"),
+        (lambda: start_returns(_one_episode_batch(), np.zeros(6), (0,), (0.5,)), "^ns"),
         (lambda: minimizers([1, 2], [0.5]), "params and values"),
         (lambda: shared_runs([1, 2], [0.5]), "params and values"),
         (lambda: run(BiasVarianceConfig()), "config.*RandomWalkConfig"),
