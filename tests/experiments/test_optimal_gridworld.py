@@ -26,6 +26,7 @@ from bellman.envs.gridworld import ACTIONS, Gridworld
 from bellman.experiments.optimal_gridworld import (
     RATIO_FLOOR,
     OptimalGridworldConfig,
+    SolvedGridworld,
     bound_record,
     closed_form_values,
     draw_starts,
@@ -89,7 +90,11 @@ def test_q6_helpers_refuse_what_is_not_theirs():
         (lambda: closed_form_values(Gridworld(a_prime=(0, 3)), G), "the closed form needs A'"),
         (lambda: draw_starts(25, 5, 26, 0), "n_starts"),
         (lambda: draw_starts(25, 5, 2, 0.5), "seed"),
-        (lambda: vi_errors(3, 0.5, 1e-9, 10), "world"),
+        (lambda: vi_errors(3, 0.5, 1e-9, 10), "world must be a Gridworld"),
+        (lambda: optimal_trajectory("w", vi.policy, vi.values, G, (0, 0), 2), "world must be a"),
+        (lambda: draw_starts(0, 5, 0, 0), "n_cells"),
+        (lambda: draw_starts(25, 0, 1, 0), "size"),
+        (lambda: draw_starts(25, 5, -1, 0), "n_starts"),
         (lambda: optimal_trajectory(Gridworld(), vi.policy, vi.values[:24], G, (0, 0), 2), "v_"),
         (lambda: optimal_trajectory(Gridworld(), vi.policy, vi.values, G, (0, 0), -1), "horizon"),
         (lambda: optimal_trajectory(Gridworld(), vi.policy, vi.values, G, (5, 0), 1), "start"),
@@ -304,3 +309,38 @@ def test_q6_study_records_the_in_place_sweeps(fragment):
     for key, n in fragment["vi_in_place_iterations_by_gamma"].items():
         mdp = Gridworld().to_mdp(float(key))
         assert n == value_iteration_in_place(mdp, tol=fragment["vi_tol"]).iterations
+
+
+def test_q6_config_keeps_what_it_was_given():
+    cfg = OptimalGridworldConfig(gamma=np.float64(0.5), max_iter=7, seed=0, n_starts=np.int64(2))
+    assert (cfg.gamma, cfg.max_iter, cfg.seed, cfg.n_starts) == (0.5, 7, 0, 2)
+    assert type(cfg.gamma) is float and type(cfg.n_starts) is int
+
+
+def test_q6_optimality_record_counts_optimal_moves_off_the_board():
+    # With a bump worth +5 (50 forever, more than any cycle), bumping is optimal at the edges.
+    world = Gridworld(off_board=5.0)
+    mdp = world.to_mdp(G)
+    vi, pi, inplace = value_iteration(mdp), policy_iteration(mdp), value_iteration_in_place(mdp)
+    record = SolvedGridworld(world, vi, pi, inplace, [], None, {}, {}).optimality_record()
+    off = sum(
+        world.step(world.cell(int(s)), int(a)) == (world.cell(int(s)), 5.0)
+        for s, a in np.argwhere(vi.policy)
+    )
+    assert record["off_board_actions"] == off > 0
+    assert record["in_place"]["iterations"] == inplace.iterations
+
+
+def test_q6_fragment_records_the_evaluations_and_closed_forms_at_its_tolerance():
+    # A loose tolerance, so that every recorded distance is the study's, at its tolerance.
+    out = run(OptimalGridworldConfig(bound_gammas=(0.5,), tol=1e-3)).fragment()
+    world = Gridworld()
+    assert out["pi_iterations"] == policy_iteration(world.to_mdp(G)).iterations
+    cf = out["closed_forms"]["in"]
+    vi = world.grid(value_iteration(world.to_mdp(G), tol=1e-3).values)
+    assert cf["max_abs_diff"] == np.max(np.abs(closed_form_values(world, G).values - vi))
+    assert cf["max_abs_diff_by_gamma"]["0.9"] == cf["max_abs_diff"] > 1e-9
+    assert cf["target_by_gamma"] == {
+        "0.5": closed_form_values(world, 0.5).target,
+        "0.9": closed_form_values(world, G).target,
+    }
