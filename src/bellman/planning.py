@@ -270,11 +270,6 @@ def stopping_threshold(gamma: float, tol: float) -> float:
     return tol * (1.0 - gamma) / gamma
 
 
-#: The former private names, kept while code appended to this module still uses them.
-_check_tolerance = check_tolerance
-_stopping_threshold = stopping_threshold
-
-
 def iterative_policy_evaluation(
     mdp: FiniteMDP,
     pi: Any,
@@ -569,7 +564,7 @@ def value_iteration_in_place(
         If the stopping rule is not met within ``max_iter`` sweeps.
     """
     _check_mdp(mdp)
-    tol, max_iter = _check_tolerance(tol, max_iter)
+    tol, max_iter = check_tolerance(tol, max_iter)
     if mdp.gamma >= 1.0:
         raise ValueError(
             f"value_iteration_in_place needs gamma < 1 (the stopping rule needs a sup-norm "
@@ -581,7 +576,7 @@ def value_iteration_in_place(
     reward = mdp.expected_reward
     live = np.ones(n_s, dtype=bool) if mdp.terminal is None else ~mdp.terminal
     v[~live] = 0.0
-    threshold = _stopping_threshold(mdp.gamma, tol)
+    threshold = stopping_threshold(mdp.gamma, tol)
     residuals = []
     for _ in range(max_iter):
         old = v.copy()

@@ -117,15 +117,6 @@ class Gridworld:
             raise fail(name, expected, cell)
         return (int(coords[0]), int(coords[1]))
 
-    @staticmethod
-    def _as_cell(cell: object) -> object:
-        """Kept for callers of the former two-step check: :meth:`check_cell` does both."""
-        return cell
-
-    def _check_cell(self, cell: object, name: str = "cell") -> Cell:
-        """The former name of :meth:`check_cell`, kept until its callers switch."""
-        return self.check_cell(cell, name)
-
     @property
     def n_states(self) -> int:
         """Number of cells."""

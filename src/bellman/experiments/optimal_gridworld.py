@@ -475,7 +475,7 @@ def optimal_trajectory(
         raise ValueError(f"v_star must hold {world.n_states} values, got {flat_v.size}")
     gamma = check_gamma(gamma)
     horizon = as_int(horizon, "horizon", minimum=0)
-    cell = world._check_cell(world._as_cell(start), "start")
+    cell = world.check_cell(start, "start")
     cells, names, rewards = [cell], [], []
     for _ in range(horizon):
         a = int(actions[world.state(cell)])

@@ -70,7 +70,7 @@ class PolicyEvaluationConfig:
             checked_probs[name] = as_float(p, f"up_probabilities[{name!r}]", low=0.0, high=1.0)
         if abs(sum(checked_probs.values()) - 1.0) > 1e-9:
             raise ValueError(f"up_probabilities must sum to 1, got {sum(checked_probs.values())!r}")
-        cell = Gridworld()._check_cell(Gridworld._as_cell(self.check_cell), "check_cell")
+        cell = Gridworld().check_cell(self.check_cell, "check_cell")
         gammas = as_float_sequence(
             self.gammas, "gammas", low=0.0, high=1.0, high_open=True, unique=True
         )
@@ -284,7 +284,7 @@ def repeated_action_value(
     if not isinstance(world, Gridworld):
         raise fail("world", "a Gridworld", world)
     gamma = check_gamma(gamma, allow_one=False)
-    cell = world._check_cell(Gridworld._as_cell(start), "start")
+    cell = world.check_cell(start, "start")
     seen: dict[tuple[int, int], int] = {}
     rewards: list[float] = []
     while cell not in seen:
