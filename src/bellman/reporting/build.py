@@ -274,9 +274,6 @@ def check_claims_named(files: dict[str, str], tex: str) -> None:
 
 #: The prefixes of generated macro names, one per section (``\\QThreeGamma``, ``\\ProvCommit``).
 GENERATED_PREFIXES = ("QThree", "QSix", "QSeven", "EC", "Scale", "Prov", "Glance", "Conv")
-#: Transitional: generated families known to be unused on main when the check came in (a
-#: family with a name listed here is let through). Remove each once its renderer drops it.
-UNUSED_PENDING: frozenset[str] = frozenset({"QSixVA", "QSixVB", "QSixClosedDiffEnterHalf"})
 _NEWCOMMAND = re.compile(r"\\newcommand\{\\([A-Za-z]+)\}")
 _USE = re.compile(r"\\([A-Za-z]+)")
 
@@ -305,7 +302,7 @@ def check_macros_used(files: dict[str, str], tex: str, sites: dict[str, str] | N
     unused = sorted(
         f"{', '.join(sorted(names))} ({site if site in sites.values() else generated[names[0]]})"
         for site, names in families.items()
-        if not any(n in used or n in UNUSED_PENDING for n in names)
+        if not any(n in used for n in names)
     )
     undefined = sorted(
         n for n in in_prose if n.startswith(GENERATED_PREFIXES) and n not in generated

@@ -82,15 +82,11 @@ for _key, _w in WORDS.items():
     NUMBERS[f"QSixRatioGap{_w}"] = lambda r, k=_key: _bound(r, k, "ratio_gap")
     NUMBERS[f"QSixBoundAbove{_w}"] = lambda r, k=_key: _bound(r, k, "above_bound")
     NUMBERS[f"QSixIterates{_w}"] = lambda r, k=_key: _bound(r, k, "iterates")
-    for _interp, _s in (("in", ""), ("enter", "Enter")):
-        NUMBERS[f"QSixClosedDiff{_s}{_w}"] = lambda r, k=_key, i=_interp: _cf(
-            r, i, "max_abs_diff_by_gamma", k
-        )
+    NUMBERS[f"QSixClosedDiff{_w}"] = lambda r, k=_key: _cf(r, "in", "max_abs_diff_by_gamma", k)
 for _interp, _s, _world in (("in", "", MAIN), ("enter", "Enter", ALT)):
     _v = "v_star" if _interp == "in" else "v_star_enter"
-    for _name, _cell in (("A", _world.a), ("Aprime", _world.a_prime), ("B", _world.b)):
+    for _name, _cell in (("Aprime", _world.a_prime), ("Bprime", _world.b_prime)):
         NUMBERS[f"QSixV{_name}{_s}"] = lambda r, v=_v, c=_cell: np.asarray(_g(r)[v])[c]
-    NUMBERS[f"QSixVBprime{_s}"] = lambda r, v=_v, c=_world.b_prime: np.asarray(_g(r)[v])[c]
     for _t in "AB":
         NUMBERS[f"QSixW{_t}{_s}"] = lambda r, i=_interp, t=_t: _cf(r, i, "worth", t)
     for _name, _step in (("AA", "A'->A"), ("BA", "B'->A"), ("BB", "B'->B")):
@@ -311,7 +307,8 @@ def test_q6_tables_name_their_columns_and_print_one_precision_each(
 
 def test_q6_compared_numbers_are_printed_alike(gridworld_results, macros, digits):
     m = macros(q6.render(gridworld_results)["q6_macros.tex"])
-    pairs = [("QSixVCornerNEviaB", "QSixVCornerNEviaA"), ("QSixVA", "QSixWA"), ("QSixVB", "QSixWB")]
+    pairs = [("QSixVCornerNEviaB", "QSixVCornerNEviaA"), ("QSixVAprime", "QSixWA")]
+    pairs += [("QSixVBprime", "QSixWB")]
     pairs += [("QSixVIPIDiff", "QSixVIPIDiffEnter"), ("QSixInPlaceDiff", "QSixInPlaceDiffEnter")]
     pairs += [("QSixSweepsLogMin", "QSixSweepsLogMax"), ("QSixClosedDiff", "QSixClosedDiffEnter")]
     pairs += [("QSixFinalErrorNine", "QSixVIPIDiff"), ("QSixVBprime", "QSixVAprime")]

@@ -197,10 +197,6 @@ def render(results: dict[str, Any]) -> dict[str, str]:
             macro(f"QSixBoundAbove{word}", fmt_int(b["above_bound"])),
             macro(f"QSixIterates{word}", fmt_int(b["iterates"])),
             macro(f"QSixClosedDiff{word}", fmt_sci(closed["in"]["max_abs_diff_by_gamma"][key], 1)),
-            macro(
-                f"QSixClosedDiffEnter{word}",
-                fmt_sci(closed["enter"]["max_abs_diff_by_gamma"][key], 1),
-            ),
         ]
     for interp, suffix, v, world in (
         ("in", "", v_star, world_in),
@@ -208,9 +204,7 @@ def render(results: dict[str, Any]) -> dict[str, str]:
     ):
         cf = closed[interp]
         m += [
-            macro(f"QSixVA{suffix}", fmt(v[world.a], 2)),
             macro(f"QSixVAprime{suffix}", fmt(v[world.a_prime], 2)),
-            macro(f"QSixVB{suffix}", fmt(v[world.b], 2)),
             macro(f"QSixVBprime{suffix}", fmt(v[world.b_prime], 2)),
             macro(f"QSixWA{suffix}", fmt(cf["worth"]["A"], 2)),
             macro(f"QSixWB{suffix}", fmt(cf["worth"]["B"], 2)),
