@@ -144,6 +144,32 @@ def decimals(cell: str) -> int:
     return len(m.group(1) or "")
 
 
+def assert_tables(
+    out: dict[str, str],
+    tables: dict[str, tuple[list[str], dict[int, int]]],
+    uniform: dict[str, int],
+) -> None:
+    """Check each table's header and the precision of its numbers.
+
+    Each table of ``tables`` has its header, and each listed column one precision in every row;
+    each table of ``uniform`` prints every cell with the one precision given.
+    """
+    for file, (header, precision) in tables.items():
+        rows = table_cells(out[file], header=True)
+        assert rows[0] == header, file
+        for row in rows[1:]:
+            for col, d in precision.items():
+                if row[col]:
+                    assert decimals(row[col]) == d, (file, row)
+    for file, d in uniform.items():
+        assert {decimals(c) for row in table_cells(out[file]) for c in row} == {d}, file
+
+
+@pytest.fixture(scope="session")
+def tables_printed():
+    return assert_tables
+
+
 @pytest.fixture(scope="session")
 def macros():
     return read_macros

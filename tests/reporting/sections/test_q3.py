@@ -244,18 +244,13 @@ TABLES = {
 
 
 def test_q3_tables_name_their_columns_and_print_one_precision_each(
-    gridworld_results, cells, digits
+    gridworld_results, tables_printed
 ):
-    out = q3.render(gridworld_results)
-    for file, (header, precision) in TABLES.items():
-        rows = cells(out[file], header=True)
-        assert rows[0] == header, file
-        for row in rows[1:]:
-            for col, d in precision.items():
-                if row[col]:
-                    assert digits(row[col]) == d, (file, row)
-    for file, d in (("q3_v_uniform.tex", 1), ("q3_v_up_enter.tex", 1), ("q3_stationary.tex", 3)):
-        assert {digits(c) for row in cells(out[file]) for c in row} == {d}, file
+    tables_printed(
+        q3.render(gridworld_results),
+        TABLES,
+        {"q3_v_uniform.tex": 1, "q3_v_up_enter.tex": 1, "q3_stationary.tex": 3},
+    )
 
 
 def test_q3_compared_numbers_are_printed_alike(gridworld_results, macros, digits):

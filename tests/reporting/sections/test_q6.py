@@ -291,18 +291,13 @@ TABLES = {
 
 
 def test_q6_tables_name_their_columns_and_print_one_precision_each(
-    gridworld_results, cells, digits
+    gridworld_results, tables_printed
 ):
-    out = q6.render(gridworld_results)
-    for file, (header, precision) in TABLES.items():
-        rows = cells(out[file], header=True)
-        assert rows[0] == header, file
-        for row in rows[1:]:
-            for col, d in precision.items():
-                if row[col]:
-                    assert digits(row[col]) == d, (file, row)
-    for file in ("q6_vstar_table.tex", "q6_vstar_enter_table.tex"):
-        assert {digits(c) for row in cells(out[file]) for c in row} == {1}, file
+    tables_printed(
+        q6.render(gridworld_results),
+        TABLES,
+        {"q6_vstar_table.tex": 1, "q6_vstar_enter_table.tex": 1},
+    )
 
 
 def test_q6_compared_numbers_are_printed_alike(gridworld_results, macros, digits):
