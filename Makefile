@@ -78,7 +78,7 @@ REPORT_SRC := $(sort $(wildcard report/*.tex report/sections/*.tex))
 # Outside a git checkout (a source archive) it is empty: `|| true`, as $(shell) runs with pipefail.
 $(shell mkdir -p build && { git rev-parse HEAD 2>/dev/null || true; { git status --porcelain --untracked-files=no 2>/dev/null || true; } | sed 's/^/dirty: /'; } > build/.commit.tmp && { cmp -s build/.commit.tmp build/.commit || mv build/.commit.tmp build/.commit; } ; rm -f build/.commit.tmp)
 
-.PHONY: help report test test-all lab kernel clean lock check-reproducible tex-check bench lint venv grade submission-template mutation
+.PHONY: help report test test-all coverage lab kernel clean lock check-reproducible tex-check bench lint venv grade submission-template mutation
 
 help: ## List the targets
 	@echo "Targets (see README.md):"
@@ -200,6 +200,14 @@ test: $(VENV_OK) ## Run the tests (the slow ones excepted); ends with one line p
 
 test-all: $(VENV_OK) ## Run every test, the slow ones (marked `slow`) included
 	$(VPY) -m pytest -m ''
+
+# Line and branch coverage of the fast tests, by coverage.py (pinned in requirements.lock, where
+# mutmut brings it). Code that runs in other processes (the CartPole workers, the grader's
+# contained student process, notebook kernels) is not measured.
+coverage: $(VENV_OK) ## Line and branch coverage of src/bellman by `make test`'s tests (build/coverage/)
+	@mkdir -p build/coverage
+	$(VPY) -m coverage run --branch --source=bellman --data-file=build/coverage/data -m pytest -q
+	$(VPY) -m coverage report --data-file=build/coverage/data --sort=cover | tee build/coverage/report.txt
 
 # Mutation testing (README "Mutation testing"): not part of `make test` or CI, it takes hours.
 # SURVIVORS=1 re-tests only the survivors (and mutants no test covered) of MODULE.

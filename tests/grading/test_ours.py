@@ -67,6 +67,13 @@ def test_write_ours_writes_our_answers(tmp_path):
     assert data["gridworld"]["interpretation"] == "in" and not (folder / "policy.py").exists()
 
 
+def test_the_command_line_writes_our_submission_where_it_is_told(tmp_path, monkeypatch, capsys):
+    written = []
+    monkeypatch.setattr(ours, "write_ours", lambda dest: written.append(dest) or dest)
+    assert ours.main([str(tmp_path / "dest")]) == 0
+    assert written == [tmp_path / "dest"] and str(tmp_path / "dest") in capsys.readouterr().out
+
+
 @pytest.mark.slow
 def test_q7_our_answers_and_our_agent_score_full_marks(tmp_path, gallery, weights):
     folder = tmp_path / "ours"

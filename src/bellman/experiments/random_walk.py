@@ -191,9 +191,6 @@ class RandomWalkResult:
             "episode_length": episode_length_check(cfg, self.mean_episode_length),
         }
 
-    #: The grader's name for :meth:`to_dict` (``bellman.grading.ours``), until it moves.
-    as_json = to_dict
-
 
 def minimizers(params: Any, values: Any) -> list:
     """Every parameter at which ``values`` takes its least value (exact ties all listed)."""
@@ -437,9 +434,6 @@ class BiasVarianceResult:
                 }
             out["estimates"][name] = entry
         return out
-
-    #: The earlier name of :meth:`to_dict`.
-    as_json = to_dict
 
 
 def value_estimates(config: BiasVarianceConfig, walk: RandomWalk) -> dict[str, np.ndarray]:

@@ -100,7 +100,7 @@ class ScaleConfig:
                 f"growth exponent, got sizes {sizes}"
             )
 
-    def as_json(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, Any]:
         """The configuration as plain JSON values."""
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
@@ -198,7 +198,7 @@ def run(config: ScaleConfig = ScaleConfig()) -> dict[str, Any]:  # noqa: B008 (f
             else None
         )
     return {
-        "config": config.as_json(),
+        "config": config.to_dict(),
         "rows": rows,
         "growth_exponents": exponents,
         "v_uniform_at_a_plateau": plateau(

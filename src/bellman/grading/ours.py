@@ -43,7 +43,7 @@ def our_answers(rms: bool = True) -> dict[str, Any]:
         "chain": {"q_star": chain.q[:5]},
     }
     if rms:
-        walk = random_walk.run().as_json()
+        walk = random_walk.run().to_dict()
         out["random_walk"] = {k: walk[k] for k in ("n_step_rms", "lambda_return_rms")}
     return out
 
