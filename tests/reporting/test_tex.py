@@ -17,6 +17,7 @@ from bellman.learning.schedules import (
     LinearDecay,
     LogarithmicDecay,
 )
+from bellman.reporting.claims import Claims
 from bellman.reporting.tex import (
     TexValueError,
     escape,
@@ -87,6 +88,16 @@ def test_macro_sites_record_the_line_each_macro_is_made_on():
     assert sites["Other"].startswith("test_tex.py:")
     macro("Outside", "z")
     assert "Outside" not in sites
+
+
+def test_a_word_macro_is_sited_where_the_renderer_asks_for_it():
+    c = Claims("q3")
+    with macro_sites() as sites:
+        for name in ("WordA", "WordB"):
+            c.word(name, True, "yes", "no")
+        c.word("WordOther", False, "yes", "no")
+    assert sites["WordA"] == sites["WordB"] != sites["WordOther"]
+    assert all(site.startswith("test_tex.py:") for site in sites.values())
 
 
 _ESCAPED = re.compile(r"\\(?:textbackslash|textasciitilde|textasciicircum)\{\}|\\[&%$#_{}]")

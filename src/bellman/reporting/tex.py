@@ -119,6 +119,17 @@ def macro_sites() -> Iterator[dict[str, str]]:
         _SITES.remove(sites)
 
 
+#: The files whose calls of :func:`macro` are made for a caller (``Claims.word``), and this one
+#: (a wrapper a tool puts around :func:`macro`, as mutmut does, runs here): the site of a macro
+#: is the first frame outside them.
+_HELPERS = ("tex.py", "claims.py")
+
+
+def _is_helper(filename: str) -> bool:
+    path = Path(filename)
+    return path.parent == Path(__file__).parent and path.name in _HELPERS
+
+
 def macro(name: str, value: str) -> str:
     """Return ``\\newcommand{\\name}{value}``; names are letters only (a LaTeX constraint)."""
     if not isinstance(value, str):
@@ -127,6 +138,8 @@ def macro(name: str, value: str) -> str:
         raise ValueError(f"LaTeX macro names must be letters only, got {name!r}")
     if _SITES:
         caller = sys._getframe(1)
+        while caller.f_back is not None and _is_helper(caller.f_code.co_filename):
+            caller = caller.f_back
         _SITES[-1][name] = f"{Path(caller.f_code.co_filename).name}:{caller.f_lineno}"
     return f"\\newcommand{{\\{name}}}{{{value}}}\n"
 
