@@ -13,6 +13,7 @@ import sys
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
+from types import FrameType
 from typing import Any
 
 import numpy as np
@@ -119,15 +120,16 @@ def macro_sites() -> Iterator[dict[str, str]]:
         _SITES.remove(sites)
 
 
-#: The files whose calls of :func:`macro` are made for a caller (``Claims.word``), and this one
-#: (a wrapper a tool puts around :func:`macro`, as mutmut does, runs here): the site of a macro
-#: is the first frame outside them.
-_HELPERS = ("tex.py", "claims.py")
+#: Modules whose calls of :func:`macro` are made for a caller (``Claims.word``), this one, and
+#: the mutation tool whose wrapper runs around every function it mutates: the site of a macro is
+#: the first frame outside them.
+_HELPERS = ("bellman.reporting.tex", "bellman.reporting.claims")
+_WRAPPERS = ("mutmut",)
 
 
-def _is_helper(filename: str) -> bool:
-    path = Path(filename)
-    return path.parent == Path(__file__).parent and path.name in _HELPERS
+def _is_helper(frame: FrameType) -> bool:
+    module = frame.f_globals.get("__name__", "")
+    return module in _HELPERS or module.partition(".")[0] in _WRAPPERS
 
 
 def macro(name: str, value: str) -> str:
@@ -138,7 +140,7 @@ def macro(name: str, value: str) -> str:
         raise ValueError(f"LaTeX macro names must be letters only, got {name!r}")
     if _SITES:
         caller = sys._getframe(1)
-        while caller.f_back is not None and _is_helper(caller.f_code.co_filename):
+        while caller.f_back is not None and _is_helper(caller):
             caller = caller.f_back
         _SITES[-1][name] = f"{Path(caller.f_code.co_filename).name}:{caller.f_lineno}"
     return f"\\newcommand{{\\{name}}}{{{value}}}\n"
