@@ -136,10 +136,14 @@ def drop_unmutated_copies(only: list[str]) -> None:
 #: keeps the mutated copy of a file not selected when its source has not changed since (mutmut
 #: would copy the plain source over it, and a later check or ``mutmut show`` of that file's
 #: mutants would find none); its mutants are off unless named, so the tests run its plain code.
+#: It also links what a shared fixture computes to each test using it (mutmut_fixture_links.py).
 _PRELUDE = """\
 import os
 import sys
 from pathlib import Path
+sys.path.insert(0, os.path.abspath("tools"))
+import mutmut_fixture_links
+mutmut_fixture_links.install()
 from mutmut.configuration import config
 config().only_mutate[:] = [p for p in sys.argv[1].split(",") if p]
 import mutmut.__main__ as mm
