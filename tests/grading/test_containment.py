@@ -11,6 +11,7 @@ import contextlib
 import ctypes
 import os
 import secrets
+import signal
 import socket
 import stat
 import subprocess
@@ -185,12 +186,7 @@ def test_every_process_of_a_uid_is_killed_and_its_files_removed(tmp_path):
     lease = containment.UidLease()
     try:
         uid = lease.uid
-        pid = os.fork()
-        if pid == 0:  # pragma: no cover (a process of that uid, sleeping)
-            os.setresgid(uid, uid, uid)
-            os.setresuid(uid, uid, uid)
-            time.sleep(30)
-            os._exit(0)
+        sleeper = subprocess.Popen(["sleep", "30"], user=uid, group=uid, extra_groups=[])
         shared = tmp_path / "shared"  # stands for /tmp, /var/tmp, /dev/shm
         shared.mkdir()
         mine = shared / "left"
@@ -202,7 +198,7 @@ def test_every_process_of_a_uid_is_killed_and_its_files_removed(tmp_path):
         other.write_text("kept")
         time.sleep(0.1)
         assert containment.kill_uid(uid)
-        os.waitpid(pid, 0)
+        assert sleeper.wait(timeout=5) == -signal.SIGKILL
         assert containment.remove_files_of(uid, (str(shared),)) == 1  # the folder, with its file
         assert not mine.exists() and other.read_text() == "kept"
     finally:

@@ -152,23 +152,30 @@ def _reap(pids: set[int], seconds: float = 5.0) -> None:
 
 
 def kill_uid(uid: int, rounds: int = 200) -> bool:
-    """Kill every process of ``uid`` (a forked helper of that uid sends ``kill(-1)``).
+    """Kill every process of ``uid``: ``kill -KILL -1`` run as that uid, round after round.
 
-    Returns whether none is left (always ``True`` where ``/proc`` cannot tell).
+    ``kill(-1)`` signals every process the caller may signal but itself: run as ``uid``, that
+    is every process of ``uid``. The helper is ``kill(1)`` started by ``subprocess`` (fork and
+    exec in C), not a forked Python: the grader has threads (numpy's), and a forked copy of a
+    threaded Python may deadlock. Returns whether none is left (always ``True`` where ``/proc``
+    cannot tell).
     """
+    kill = shutil.which("kill") or "/bin/kill"
+    if not os.path.isfile(kill):
+        raise RuntimeError("containment needs the kill(1) program to end a uid's processes")
     for _ in range(rounds):
         if LINUX and not any(p[4] == uid for p in _procs()):
             return True
-        pid = os.fork()
-        if pid == 0:  # pragma: no cover (the helper: setuid, signal all of that uid, exit)
-            try:
-                os.setgroups([])
-                os.setresgid(uid, uid, uid)
-                os.setresuid(uid, uid, uid)
-                os.kill(-1, signal.SIGKILL)
-            finally:
-                os._exit(0)
-        os.waitpid(pid, 0)
+        subprocess.run(
+            [kill, "-KILL", "-1"],  # procps' kill takes no "--", nor "-s" before "-1"
+            user=uid,
+            group=uid,
+            extra_groups=[],
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            check=False,
+        )
         if not LINUX:
             return True
         time.sleep(0.01)
