@@ -24,6 +24,7 @@ import pytest
 
 from bellman.grading import containment
 from bellman.grading.config import WEIGHTS
+from bellman.grading.folder import copy_folder
 from bellman.grading.sandbox import RunLimits, run_policy
 from bellman.paths import ROOT
 
@@ -151,6 +152,35 @@ def test_q7_the_graders_code_weights_and_answer_key_are_hidden(policy_folder, na
     )
     assert run.status == "ok", run.reason
     assert "LEAK" not in run.reason
+
+
+def test_q7_the_graders_environment_is_not_passed_on(policy_folder, monkeypatch):
+    monkeypatch.setenv("BELLMAN_GRADER_SECRET", "seed 12345")
+    names = ["BELLMAN_GRADER_SECRET", "PYTHONPATH", "VIRTUAL_ENV", "PWD"]
+    folder = policy_folder("reads_its_environment.py", {"names": names})
+    run = run_policy(folder, [0], RunLimits(20, 1, 2048))
+    assert run.status == "ok" and "LEAK" not in run.reason, run.reason
+
+
+def test_a_namespace_run_records_its_own_pid_namespace(tmp_path, policy_folder, namespaces):
+    (tmp_path / "box").mkdir()
+    box = containment.Box(tmp_path / "box", namespaces, containment.Limits(20, 2048))
+    assert copy_folder(policy_folder("always_left.py"), box.folder, 1 << 20).refused == []
+    req_r, req_w = os.pipe()  # never written: the runner waits for its first observation
+    rep_r, rep_w = os.pipe()
+    try:
+        box.start(req_r, rep_w, rep_w)
+        for _ in range(200):
+            box.note_namespace()
+            if box.ns is not None:
+                break
+            time.sleep(0.01)
+        assert box.ns == os.readlink(f"/proc/{box.init_pid}/ns/pid")
+        assert box.ns != os.readlink("/proc/self/ns/pid")
+    finally:
+        box.end()
+        for fd in (req_r, req_w, rep_r, rep_w):
+            os.close(fd)
 
 
 @LINUX

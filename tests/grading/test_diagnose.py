@@ -51,6 +51,13 @@ def test_q6_transposed_q_star_with_columns_reordered_is_named_both_ways(perm, we
     assert f"the action columns are in the order {order}" in " ".join(found.words)
 
 
+def test_every_reading_is_tried_when_the_first_fits_only_under_a_mistake(weights):
+    answer = np.random.default_rng(0).normal(size=(5, 5))
+    refs = {"in": answer.T.copy(), "enter": answer.copy()}  # "in" fits only transposed
+    found = fit(answer, lambda r, g: refs[r], chosen=None, weights=weights)
+    assert found.reading == "enter" and found.credits == ()
+
+
 def test_q6_the_other_reading_is_named_when_the_rest_uses_one(weights):
     answer = np.asarray(key.optimal("enter").v)
     found = fit(answer, lambda r, g: key.optimal(r, g).v, weights=weights)

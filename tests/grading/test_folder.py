@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import socket
 import stat
 
 import pytest
@@ -42,12 +43,15 @@ def test_links_special_files_and_hard_links_are_refused_unopened(src, tmp_path):
     os.symlink("/etc", src / "etc")
     os.mkfifo(src / "fifo")
     os.link(src / "policy.py", src / "alias.py")
-    made = copy_folder(src, tmp_path / "dst", max_bytes=1 << 20)
+    with socket.socket(socket.AF_UNIX) as sock:
+        sock.bind(str(src / "sock"))
+        made = copy_folder(src, tmp_path / "dst", max_bytes=1 << 20)
     assert sorted(made.refused) == [
         "alias.py is a hard link to another file: not copied",
         "etc is a symbolic link: not copied",
         "fifo is a FIFO: not copied",
         "policy.py is a hard link to another file: not copied",
+        "sock is a socket: not copied",
         "zero is a symbolic link: not copied",
     ]
     assert files(made.folder) == ["answers.json", "data/deep/table.bin"]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 
 from bellman.grading.gradescope import MAX_OUTPUT, capped, clean, results_json, table, write_results
@@ -15,9 +15,12 @@ from bellman.grading.parts import PartResult
     score=st.floats(allow_nan=True, allow_infinity=True),
     most=st.floats(0, 1e6),
 )
+@example(score=math.nan, most=10.0)
 def test_every_score_is_capped_to_its_part(score, most):
     r = capped(PartResult("p", "P", score, most, "x"))
     assert 0 <= r.score <= most
+    if math.isnan(score):
+        assert r.score == 0  # NaN earns nothing
     if math.isfinite(score) and 0 <= score <= most:
         assert math.isclose(r.score, round(score, 4), abs_tol=1e-9)
     data = results_json([PartResult("p", "P", score, most, "x")] * 2)
@@ -44,6 +47,17 @@ def test_results_json_is_gradescopes_plain_text_format():
     lines = table(results, "title").splitlines()
     assert lines[0] == "title" and lines[1].split() == ["part", "points", "feedback"]
     assert lines[-1].split() == ["total", "15", "/", "20"]
+
+
+@given(
+    outputs=st.lists(st.text("ab c", max_size=300), min_size=1, max_size=4),
+    name=st.text("q_3", min_size=1, max_size=30),
+)
+def test_the_tables_rules_are_dashes_as_wide_as_its_widest_line(outputs, name):
+    lines = table([PartResult(name, "T", 1.0, 2.0, o) for o in outputs]).splitlines()
+    rules = [i for i, line in enumerate(lines) if line and set(line) == {"-"}]
+    assert rules == [1, len(lines) - 2]  # under the header and above the total
+    assert all(len(lines[i]) == max(map(len, lines)) for i in rules)
 
 
 @given(

@@ -8,8 +8,9 @@ from pathlib import Path
 import pytest
 
 from bellman.grading import __main__ as cli
-from bellman.grading import autograder, ours
+from bellman.grading import autograder, ours, session
 from bellman.grading.config import WEIGHTS
+from bellman.paths import BUILD
 
 
 @pytest.fixture
@@ -61,6 +62,18 @@ def test_template_ours_and_autograder_reach_their_builders(tmp_path, monkeypatch
     )
 
 
+def test_without_out_the_outputs_go_where_the_readme_says(tmp_path, monkeypatch):
+    """build/grade/results.json, build/grade/ and build/grade/autograder.zip."""
+    calls = []
+    monkeypatch.setattr(session, "grade_folder", lambda f, out, w: calls.append(out) or 0)
+    monkeypatch.setattr(session, "grade_all", lambda f, out, w: calls.append(out) or 0)
+    monkeypatch.setattr(autograder, "build", lambda out, w, public_seeds: calls.append(out) or out)
+    for argv in (["grade", "s"], ["grade-all", "s"], ["autograder"]):
+        assert cli.main(argv) == 0
+    grade = BUILD / "grade"
+    assert calls == [grade / "results.json", grade, grade / "autograder.zip"]
+
+
 def test_a_command_is_required_and_each_one_says_what_it_does(capsys):
     with pytest.raises(SystemExit) as info:
         cli.main([])
@@ -68,6 +81,7 @@ def test_a_command_is_required_and_each_one_says_what_it_does(capsys):
     with pytest.raises(SystemExit):
         cli.main(["--help"])
     text = capsys.readouterr().out
+    assert "python -m bellman.grading" in text  # how to run it, in its usage line
     for phrase in (
         "grade one submission folder",
         "grade every submission folder in a directory",

@@ -67,6 +67,29 @@ def test_write_ours_writes_our_answers(tmp_path):
     assert data["gridworld"]["interpretation"] == "in" and not (folder / "policy.py").exists()
 
 
+def test_our_answers_take_the_two_rms_tables_from_the_random_walk_study(monkeypatch):
+    study = {"n_step_rms": {"1": {"0.1": 0.3}}, "lambda_return_rms": {"0": {"0.1": 0.4}}}
+    walk = SimpleNamespace(to_dict=lambda: {**study, "other": 1})
+    monkeypatch.setattr(ours.random_walk, "run", lambda: walk)
+    assert ours.our_answers(rms=True)["random_walk"] == study
+
+
+def test_write_ours_exports_the_policy_into_the_folder(tmp_path, monkeypatch):
+    exported = []
+    monkeypatch.setattr(ours, "write_policy", exported.append)
+    folder = ours.write_ours(tmp_path / "o", rms=False, policy=True)
+    assert exported == [folder]
+
+
+def test_q7_i_our_chain_answer_has_the_keys_shape(weights, tmp_path):
+    """Graded as a submission, our chain's q* gets full marks (five states, two actions)."""
+    folder = tmp_path / "c"
+    folder.mkdir()
+    (folder / "answers.json").write_text(json.dumps(to_jsonable(ours.our_answers(rms=False))))
+    (r,) = parts.grade(load(folder), weights, only=("q7_chain_q_star",))
+    assert r.score == r.max_score, r.output
+
+
 def test_the_command_line_writes_our_submission_where_it_is_told(tmp_path, monkeypatch, capsys):
     written = []
     monkeypatch.setattr(ours, "write_ours", lambda dest: written.append(dest) or dest)

@@ -154,6 +154,20 @@ def test_q3_a_declared_reading_is_used_and_a_bad_one_is_noted(weights, tmp_path)
             assert "gridworld.interpretation is the string 'sideways'" in sub.notes[0]
 
 
+@pytest.mark.parametrize("n_other", [3, 10])
+def test_q3_mixed_readings_name_the_other_readings_first_cells(n_other, weights, tmp_path):
+    a, b = (np.asarray(key.grid_values(r, "uniform")) for r in ("in", "enter"))
+    mixed = np.where(np.arange(25).reshape(5, 5) < n_other, b, a)
+    folder = write(tmp_path, {"gridworld": {"interpretation": "in", "v_uniform": mixed.tolist()}})
+    r = grade(folder, weights, only=("q3_v_uniform",))["q3_v_uniform"]
+    listed = r.output.split("entries ", 1)[1].split(" are those", 1)[0]
+    cells = [tuple(map(int, c)) for c in re.findall(r"\[(\d+), (\d+)\]", listed)]
+    other = [tuple(map(int, c)) for c in np.argwhere((mixed == b) & (np.abs(a - b) > weights.atol))]
+    assert len(other) == n_other and cells == other[:6]
+    assert listed.endswith(" ...") == (n_other > 6)
+    assert r.score == pytest.approx(weights.credit["inconsistent_reading"] * r.max_score)
+
+
 @pytest.mark.parametrize("wrong", [[(0, 0), (3, 2)], [(r, c) for r in (1, 2) for c in range(4)]])
 def test_q6_policy_star_lists_wrong_cells_and_scores_the_right_ones(
     wrong, answers, weights, tmp_path
@@ -217,6 +231,8 @@ def test_ec_rms_points_are_judged_within_the_band_and_named_when_outside(
     table = {
         p: {a: float(k.mean[i, j]) for j, a in enumerate(k.alphas)} for i, p in enumerate(k.params)
     }
+    exact = grade(write(tmp_path, {"random_walk": {"n_step_rms": table}}, "exact"), weights)
+    assert exact["ec_n_step_rms"].score == exact["ec_n_step_rms"].max_score  # full, not more
     i, j = graded[0]
     table[k.params[i]][k.alphas[j]] = float(k.mean[i, j] + 1.01 * band[i, j])  # just outside
     i2, j2 = graded[1]
@@ -241,6 +257,8 @@ def test_ec_rms_points_are_judged_within_the_band_and_named_when_outside(
         "ec_n_step_rms"
     ]
     assert "Missing: n=1, alpha=0." in r.output and "0.25" not in r.output
+    optional = (0, k.alphas.index("0.25")) in graded  # graded when given, not when left out
+    assert f"of {len(graded) - optional} graded points" in r.output  # the rest still graded
     del table[k.params[1]]  # a whole n left out: each of its graded points is missing
     r = grade(write(tmp_path, {"random_walk": {"n_step_rms": table}}, "u"), weights)
     assert f"n={k.params[1]}, alpha=" in r["ec_n_step_rms"].output.split("Missing: ")[1]

@@ -94,11 +94,12 @@ def test_a_reason_of_the_longest_length_is_read_whole(pipes):
     assert channel.read(soon()) == ("E", b"x" * MAX_TEXT)
 
 
-def test_a_frame_arriving_in_pieces_is_read_whole(pipes):
+@pytest.mark.parametrize("cut", [3, 5, 20])  # inside the length, inside the body
+def test_a_frame_arriving_in_pieces_is_read_whole(pipes, cut):
     channel, rep_w, _ = pipes
     data = frame(b"E" + b"x" * 40)
     writer = threading.Thread(
-        target=lambda: [os.write(rep_w, data[:3]), time.sleep(0.05), os.write(rep_w, data[3:])]
+        target=lambda: [os.write(rep_w, data[:cut]), time.sleep(0.05), os.write(rep_w, data[cut:])]
     )
     writer.start()
     assert channel.read(soon(2)) == ("E", b"x" * 40)

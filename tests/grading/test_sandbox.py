@@ -174,6 +174,11 @@ def test_q7_a_contained_run_counts_the_same_frames_as_a_direct_run(tmp_path, run
     ("code", "seconds", "phrase"),
     [
         ("import os\ndef act(o):\n    os._exit(3)\n", 20, "the process exited with status 3"),
+        (  # the last line printed, cut to 200 characters
+            "import os\ndef act(o):\n    print('y' * 500, flush=True)\n    os._exit(3)\n",
+            20,
+            "(" + "y" * 200 + ")",
+        ),
         ("import ctypes\ndef act(o):\n    ctypes.string_at(0)\n", 20, "killed by signal SIGSEGV"),
         pytest.param(
             "import time\ndef act(o):\n    time.sleep(0.4)\n    return 0\n",

@@ -198,8 +198,10 @@ def test_a_folder_too_large_is_copied_in_part_and_says_so(tmp_path):
     assert "the folder was copied only in part: its files hold more than 1 MB" in note
 
 
-def test_an_empty_batch_is_an_error(tmp_path):
-    assert session.grade_all(tmp_path, tmp_path / "out", echo=lambda s: None) == 2
+def test_an_empty_batch_is_an_error_that_says_so(tmp_path):
+    lines = []
+    assert session.grade_all(tmp_path, tmp_path / "out", echo=lines.append) == 2
+    assert len(lines) == 1 and "holds no submission folders" in lines[0]
 
 
 @pytest.mark.slow

@@ -63,6 +63,9 @@ def test_an_unreadable_answers_file_is_a_submission_error(tmp_path, text, phrase
 def test_answers_json_is_read_with_a_size_cap_and_never_through_a_link(tmp_path):
     big = folder_with(tmp_path, b'{"a": "' + b"x" * 2048 + b'"}')
     assert "larger than" in load(big, max_bytes=1024).error
+    at_cap = folder_with(tmp_path, b'{"a": "' + b"x" * (1024 - 9) + b'"}', "at_cap")
+    assert load(at_cap, max_bytes=1024).error is None  # exactly the cap is allowed
+    assert "larger than" in load(at_cap, max_bytes=1023).error
     linked = tmp_path / "l"
     linked.mkdir()
     os.symlink("/dev/zero", linked / "answers.json")

@@ -89,8 +89,8 @@ def is_root() -> bool:
     return os.geteuid() == 0
 
 
-def _procs() -> list[tuple[int, int, int, int, int, str]]:
-    """Every live process (Linux): (pid, ppid, pgid, sid, uid, state); zombies left out."""
+def _procs() -> list[tuple[int, int, int, int, int]]:
+    """Every live process (Linux): (pid, ppid, pgid, sid, uid); zombies left out."""
     out = []
     for name in os.listdir("/proc") if LINUX else ():
         if not name.isdigit():
@@ -105,7 +105,7 @@ def _procs() -> list[tuple[int, int, int, int, int, str]]:
         if fields[0] in "ZX":
             continue
         ppid, pgid, sid = int(fields[1]), int(fields[2]), int(fields[3])
-        out.append((int(name), ppid, pgid, sid, uid, fields[0]))
+        out.append((int(name), ppid, pgid, sid, uid))
     return out
 
 

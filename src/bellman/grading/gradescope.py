@@ -79,16 +79,15 @@ def table(results: Sequence[PartResult], title: str = "") -> str:
     """A plain-text table: one row per part with its points and its feedback, wrapped."""
     final = [capped(r) for r in results]
     width = max(len(r.name) for r in final)
-    lines = [title] if title else []
-    lines.append(f"{'part':<{width}}  {'points':>13}  feedback")
-    lines.append("-" * (width + 2 + 13 + 2 + 40))
+    head = f"{'part':<{width}}  {'points':>13}  feedback"
+    rows = []
     for r in final:
         pts = f"{r.score:g} / {r.max_score:g}"
         wrapped = textwrap.wrap(r.output, 70) or [""]
-        lines.append(f"{r.name:<{width}}  {pts:>13}  {wrapped[0]}")
-        lines += [f"{'':<{width}}  {'':>13}  {w}" for w in wrapped[1:]]
+        rows.append(f"{r.name:<{width}}  {pts:>13}  {wrapped[0]}")
+        rows += [f"{'':<{width}}  {'':>13}  {w}" for w in wrapped[1:]]
     total = sum(r.score for r in final)
     most = sum(r.max_score for r in final)
-    lines.append("-" * (width + 2 + 13 + 2 + 40))
-    lines.append(f"{'total':<{width}}  {f'{total:g} / {most:g}':>13}")
-    return "\n".join(lines)
+    foot = f"{'total':<{width}}  {f'{total:g} / {most:g}':>13}"
+    rule = "-" * max(len(line) for line in (head, *rows, foot))  # as wide as the widest line
+    return "\n".join([*([title] if title else []), head, rule, *rows, rule, foot])
