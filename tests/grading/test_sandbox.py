@@ -195,6 +195,15 @@ def test_q7_a_crash_or_an_overrun_gives_its_reason(tmp_path, run, code, seconds,
     assert phrase in result.reason and result.frames == ()
 
 
+def test_q7_a_policy_that_closes_its_pipes_has_stopped_answering(tmp_path):
+    if containment.probe("process-group") is not None:  # namespaces: unshare holds the pipes
+        pytest.skip("the process-group level does not work here")
+    code = "import os, time\ndef act(o):\n    os.closerange(3, 4096)\n    time.sleep(30)\n"
+    (tmp_path / "policy.py").write_text(code)
+    result = run_policy(tmp_path, [0], RunLimits(20, 5, 2048), level="process-group")
+    assert result.status == "crashed" and "stopped answering" in result.reason, result.reason
+
+
 def test_q7_a_folder_too_large_is_not_run(tmp_path, run):
     (tmp_path / "policy.py").write_text("def act(o):\n    return 0\n")
     (tmp_path / "weights.bin").write_bytes(bytes(3 << 20))
