@@ -118,7 +118,12 @@ def drop_unmutated_copies(only: list[str]) -> None:
     or the same bytes as its source (a mutated one holds mutmut's trampolines): it is removed
     here so that mutmut generates the file's mutants again (the verdicts in ``.meta`` are kept
     for the functions whose code did not change).
+
+    The record of which test calls which function (``mutmut-stats.json``) is removed too when a
+    copy is: it was taken while that file ran unmutated, so it holds no call into the file, and
+    mutmut, which re-records only for tests it has not seen, would find no test for its mutants.
     """
+    dropped = False
     for source in sorted(PACKAGE.rglob("*.py")):
         rel = source.relative_to(ROOT).as_posix()
         copy = ROOT / "mutants" / rel
@@ -129,6 +134,9 @@ def drop_unmutated_copies(only: list[str]) -> None:
         meta = copy.with_name(copy.name + ".meta")
         if not meta.is_file() or copy.read_bytes() == source.read_bytes():
             copy.unlink()
+            dropped = True
+    if dropped:
+        (ROOT / "mutants" / "mutmut-stats.json").unlink(missing_ok=True)
 
 
 #: Sets mutmut's ``only_mutate`` (no command-line option does) to argv[1], comma-separated, so

@@ -90,9 +90,14 @@ def test_plain_copies_of_selected_files_are_dropped_mutated_ones_kept(monkeypatc
             (copies / f"{name}.py.meta").write_text("{}", encoding="utf-8")
     monkeypatch.setattr(mutation_run, "ROOT", tmp_path)
     monkeypatch.setattr(mutation_run, "PACKAGE", tmp_path / "src" / "bellman")
+    stats = tmp_path / "mutants" / "mutmut-stats.json"
+    stats.write_text("{}", encoding="utf-8")
+    mutation_run.drop_unmutated_copies(["src/bellman/mutated.py"])
+    assert stats.is_file()  # nothing dropped: the calls on record stay valid
     selected = [f"src/bellman/{n}.py" for n in ("plain_with_meta", "plain_no_meta", "mutated")]
     mutation_run.drop_unmutated_copies(selected)
     left = sorted(p.name for p in copies.glob("*.py"))
     assert left == ["mutated.py", "not_selected.py"]
     # the verdicts beside a dropped copy stay: mutmut keeps them for unchanged functions
     assert (copies / "plain_with_meta.py.meta").is_file()
+    assert not stats.exists()  # recorded while those files ran plain: no call into them
