@@ -41,7 +41,8 @@ def course_weights(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def zipped(tmp_path_factory, course_weights, checkout):
-    return build(tmp_path_factory.mktemp("zip") / "autograder.zip", course_weights, root=checkout)
+    out = tmp_path_factory.mktemp("zip") / "build" / "grade" / "autograder.zip"  # folders made
+    return build(out, course_weights, root=checkout)
 
 
 def test_the_zip_has_gradescopes_two_scripts_at_its_root_and_the_course_weights(

@@ -18,6 +18,7 @@ from bellman.grading.config import PARTS, WEIGHTS, load_weights
         ("[credit]", "credit = 1\n[x]", "must have a .credit. table"),
         ("precision_deduction = 0.0", "precision_deduction = 1.5", "precision_deduction must lie"),
         ("seed_base = 271_828_182", f"seed_base = {2**31 + 1}", r"seed_base must lie in \[0, "),
+        ("rms_graded_below = ", "rms_graded_below = 100.5 #", r"rms_graded_below must lie in"),
     ],
 )
 def test_a_wrong_weights_entry_is_named(tmp_path, old, new, message):

@@ -40,6 +40,7 @@ def test_grade_and_grade_all_use_the_folder_the_output_and_the_weights(
 def test_template_ours_and_autograder_reach_their_builders(tmp_path, monkeypatch, capsys):
     assert cli.main(["template", str(tmp_path / "t")]) == 0
     assert (tmp_path / "t" / "answers.json").is_file() and (tmp_path / "t" / "policy.py").is_file()
+    assert "wrote the submission template to" in capsys.readouterr().out
     calls = []
     monkeypatch.setattr(ours, "write_ours", lambda folder: calls.append(("ours", folder)) or folder)
     monkeypatch.setattr(

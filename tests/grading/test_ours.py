@@ -81,13 +81,16 @@ def test_write_ours_exports_the_policy_into_the_folder(tmp_path, monkeypatch):
     assert exported == [folder]
 
 
-def test_q7_i_our_chain_answer_has_the_keys_shape(weights, tmp_path):
-    """Graded as a submission, our chain's q* gets full marks (five states, two actions)."""
+def test_our_answers_get_full_marks_on_every_part_they_answer(weights, tmp_path):
+    """Q3, Q6 and Q7(i) (the chain's q*: five states, two actions), graded as a submission."""
     folder = tmp_path / "c"
     folder.mkdir()
     (folder / "answers.json").write_text(json.dumps(to_jsonable(ours.our_answers(rms=False))))
-    (r,) = parts.grade(load(folder), weights, only=("q7_chain_q_star",))
-    assert r.score == r.max_score, r.output
+    results = {r.part: r for r in parts.grade(load(folder), weights)}
+    answered = [p for p in PARTS if p != "q7_cartpole" and not p.startswith("ec_")]
+    assert len(answered) == 6
+    for part in answered:
+        assert results[part].score == results[part].max_score, (part, results[part].output)
 
 
 def test_the_command_line_writes_our_submission_where_it_is_told(tmp_path, monkeypatch, capsys):

@@ -154,6 +154,29 @@ def test_q3_a_declared_reading_is_used_and_a_bad_one_is_noted(weights, tmp_path)
             assert "gridworld.interpretation is the string 'sideways'" in sub.notes[0]
 
 
+@pytest.mark.parametrize(
+    ("undo", "mistakes"),
+    [
+        (lambda q: q[:, ::-1], ["action_order"]),
+        (lambda q: q[::-1], ["flipped"]),
+        (lambda q: q[::-1, ::-1], ["action_order", "flipped"]),
+    ],
+)
+def test_q7_a_chain_q_star_reversed_or_swapped_is_named(undo, mistakes, weights, tmp_path):
+    q = undo(np.asarray(key.chain_q_star(key.GAMMA)))
+    r = grade(write(tmp_path, {"chain": {"q_star": q.tolist()}}), weights)["q7_chain_q_star"]
+    share = math.prod(weights.credit[m] for m in mistakes)
+    assert r.score == pytest.approx(share * r.max_score), r.output
+
+
+def test_q7_a_chain_q_star_nothing_explains_scores_its_right_entries(weights, tmp_path):
+    q = np.asarray(key.chain_q_star(key.GAMMA)).copy()
+    q[:2] += 1.0  # four entries off, six right; no sweep of the gridworld is looked for
+    r = grade(write(tmp_path, {"chain": {"q_star": q.tolist()}}), weights)["q7_chain_q_star"]
+    assert "no recognised mistake explains them" in r.output
+    assert r.score == pytest.approx(0.6 * r.max_score)
+
+
 @pytest.mark.parametrize("n_other", [3, 10])
 def test_q3_mixed_readings_name_the_other_readings_first_cells(n_other, weights, tmp_path):
     a, b = (np.asarray(key.grid_values(r, "uniform")) for r in ("in", "enter"))

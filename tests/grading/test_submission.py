@@ -187,3 +187,7 @@ def test_q3_a_reading_is_read_by_its_synonyms_and_a_wrong_one_is_an_error():
     ]
     with pytest.raises(AnswerError, match='i is the string .sideways.; expected "in"'):
         reading("sideways", "i")
+    with pytest.raises(AnswerError, match="i is the string 'x{29}';"):
+        reading("x" * 29, "i")  # shown up to 29 characters
+    with pytest.raises(AnswerError, match="i is a string;"):
+        reading("x" * 30, "i")  # a longer one is not echoed

@@ -17,6 +17,7 @@ def test_the_template_names_every_answer_and_scores_zero_with_placeholder_messag
     write_template(tmp_path / "t")
     data = json.loads((tmp_path / "t" / "answers.json").read_text())
     assert data == template()
+    assert load(tmp_path / "t").notes == []  # every key of the template is one the grader knows
     assert "policy.py" in data["_about"] and "read-only" in data["_about"]["policy.py"]
     for name in GRADED:
         section, field = name.split(".")

@@ -160,9 +160,9 @@ def kill_uid(uid: int, rounds: int = 200) -> bool:
     threaded Python may deadlock. Returns whether none is left (always ``True`` where ``/proc``
     cannot tell).
     """
-    kill = shutil.which("kill") or "/bin/kill"
-    if not os.path.isfile(kill):
-        raise RuntimeError("containment needs the kill(1) program to end a uid's processes")
+    kill = shutil.which("kill")
+    if kill is None:
+        raise RuntimeError("containment needs kill(1) on PATH to end a uid's processes")
     for _ in range(rounds):
         if LINUX and not any(p[4] == uid for p in _procs()):
             return True
@@ -285,7 +285,7 @@ class Box:
         """Where the caller puts the read-only copy of the submission."""
         return self.tmp / "submission"
 
-    def settings(self, probe: bool = False) -> dict:
+    def settings(self, probe: bool) -> dict:
         """What the runner is told (nothing secret: no seed, no key)."""
         uid = self.lease.uid if self.lease else None
         ns = self.level in ("namespaces", "user-namespaces")
