@@ -21,14 +21,14 @@ def test_q7_the_policy_runs_under_every_limit_it_is_promised(
         level = asked
     context = {
         "memory_mb": 2048,
-        "file_mb": 64,
+        "file_mb": 32,  # not the default: the limit given is the one set
         "cpu_seconds": 20,
         "own_uid": level in ("namespaces", "unprivileged-user"),
         "grader_uid": os.getuid(),
         "no_network": level.endswith("namespaces"),
         "hidden": str(WEIGHTS),
     }
-    result = run(policy_folder("checks_its_limits.py", context))
+    result = run(policy_folder("checks_its_limits.py", context), file_mb=32)
     assert result.status == "ok", result.reason
     assert result.frames == (500, 500, 500) and result.level == level
 
