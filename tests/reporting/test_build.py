@@ -7,6 +7,7 @@ import os
 import platform
 import subprocess
 import textwrap
+import uuid
 from importlib import metadata
 
 import pytest
@@ -121,7 +122,9 @@ def sections(tmp_path, monkeypatch):
     """Write a package of section renderers ``{module: source}``; returns its name."""
 
     def make(**modules: str) -> str:
-        name = f"fake_sections_{abs(hash(tuple(modules.items())))}"
+        # A fresh name each time: a name reused in one process (mutmut runs several pytest
+        # sessions in one) would import the package cached from a folder since deleted.
+        name = f"fake_sections_{uuid.uuid4().hex}"
         pkg = tmp_path / "pkgs" / name
         pkg.mkdir(parents=True)
         (pkg / "__init__.py").write_text("")
