@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import tomllib
+
 import pytest
 
 from bellman.grading.config import PARTS, WEIGHTS, load_weights
@@ -44,3 +46,22 @@ def test_entries_added_later_take_their_defaults(tmp_path):
     assert (w.precision_deduction, w.coarsest_decimals, w.call_time_limit_seconds) == (0, 1, 1)
     assert (w.answers_mb, w.folder_mb) == (5, 64)
     assert w.total == sum(w.points[p] for p in PARTS) == 80
+
+
+def _entries():
+    table = tomllib.loads(WEIGHTS.read_text())
+    return [(s, k) for s, keys in table.items() for k, v in keys.items() if not isinstance(v, dict)]
+
+
+@pytest.mark.parametrize(("section", "name"), _entries())
+def test_every_entry_that_is_not_a_number_is_named_with_its_section(section, name, tmp_path):
+    lines, where = WEIGHTS.read_text().splitlines(), None
+    for i, line in enumerate(lines):
+        if line.startswith("["):
+            where = line.strip("[] ")
+        elif where == section and line.split("=")[0].strip() == name:
+            lines[i] = f"{name} = true"
+    bad = tmp_path / "w.toml"
+    bad.write_text("\n".join(lines) + "\n")
+    with pytest.raises(ValueError, match=rf"^{section}\.{name} must be a number"):
+        load_weights(bad)

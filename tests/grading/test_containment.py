@@ -154,11 +154,14 @@ def test_q7_the_graders_code_weights_and_answer_key_are_hidden(policy_folder, na
     assert "LEAK" not in run.reason
 
 
-def test_q7_the_graders_environment_is_not_passed_on(policy_folder, monkeypatch):
+@pytest.mark.parametrize("where", containment.LEVELS)
+def test_q7_the_graders_environment_is_not_passed_on(where, policy_folder, monkeypatch):
+    if containment.probe(where) is not None:
+        pytest.skip(f"{where} does not work here")
     monkeypatch.setenv("BELLMAN_GRADER_SECRET", "seed 12345")
     names = ["BELLMAN_GRADER_SECRET", "PYTHONPATH", "VIRTUAL_ENV", "PWD"]
     folder = policy_folder("reads_its_environment.py", {"names": names})
-    run = run_policy(folder, [0], RunLimits(20, 1, 2048))
+    run = run_policy(folder, [0], RunLimits(20, 1, 2048), level=where)
     assert run.status == "ok" and "LEAK" not in run.reason, run.reason
 
 
@@ -254,7 +257,9 @@ def test_a_uid_is_leased_to_one_run_at_a_time():
 def test_a_level_that_does_not_start_says_why(monkeypatch, tmp_path, level):
     assert containment.try_level(level) is None  # afresh, not the cached answer
     runner = tmp_path / "runner.py"
-    runner.write_text("import sys\nprint('first', file=sys.stderr)\nsys.exit('the last line')\n")
+    runner.write_text(  # a line that is not UTF-8 first: the reason is read all the same
+        "import sys\nsys.stderr.buffer.write(b'\\xff\\xfe first\\n')\nsys.exit('the last line')\n"
+    )
     monkeypatch.setattr(containment, "RUNNER", runner)
     assert containment.try_level(level) == "the runner did not start (the last line)"
 
@@ -293,3 +298,51 @@ def test_a_lock_folder_someone_else_could_write_is_refused(tmp_path, monkeypatch
     os.chmod(tmp_path / "bellman-grading-uids", 0o777)
     with pytest.raises(RuntimeError, match="is not a folder of the grader's alone"):
         containment.UidLease()
+
+
+def test_a_level_whose_tools_are_missing_names_them(monkeypatch, tmp_path):
+    monkeypatch.setattr(containment.shutil, "which", lambda name: None)
+    for level in ("namespaces", "user-namespaces"):
+        why = containment.try_level(level)
+        assert "Linux" in why and "unshare" in why
+    monkeypatch.undo()
+    monkeypatch.setattr(containment.sys, "executable", str(tmp_path / "no-python"))
+    assert containment.try_level("process-group").startswith("the runner did not start")
+
+
+def test_without_root_or_user_namespaces_the_process_group_is_chosen(monkeypatch):
+    monkeypatch.delenv(containment.ENV_LEVEL, raising=False)
+    monkeypatch.setattr(containment, "is_root", lambda: False)
+    monkeypatch.setattr(containment, "probe", lambda lv: "refused" if "namespaces" in lv else None)
+    assert containment.choose() == ("process-group", ["user-namespaces: refused"])
+
+
+@ROOT_ONLY
+def test_the_end_of_an_unprivileged_run_removes_the_files_its_user_left(tmp_path):
+    (tmp_path / "box").mkdir()
+    box = containment.Box(tmp_path / "box", "unprivileged-user", containment.Limits(20, 2048))
+    left = Path(containment.SHARED_TMP[0]) / f"left-{secrets.token_hex(4)}"
+    left.write_text("x")
+    os.chown(left, box.lease.uid, box.lease.uid)
+    try:
+        box.end()
+        assert not left.exists() and box.lease is None
+    finally:
+        left.unlink(missing_ok=True)
+
+
+@LINUX
+def test_trying_a_level_closes_every_descriptor_it_opened_even_number_0():
+    """As under a daemon whose stdin is closed: the probe's first pipe then gets descriptor 0.
+
+    At the process-group level, which leases no uid (whose lock would take descriptor 0).
+    """
+    saved = os.dup(0)
+    os.close(0)
+    try:
+        before = sorted(os.listdir("/proc/self/fd"))
+        assert containment.try_level("process-group") is None
+        assert sorted(os.listdir("/proc/self/fd")) == before
+    finally:
+        os.dup2(saved, 0)
+        os.close(saved)

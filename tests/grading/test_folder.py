@@ -76,3 +76,23 @@ def test_a_copy_stops_at_its_size_files_and_depth_with_the_first_files_kept(src,
     assert made.refused == ["data/deep/ is nested deeper than 1 folders"]
     made = copy_folder(src, tmp_path / "d", max_bytes=1 << 20, max_depth=2)
     assert made.refused == [] and "data/deep/table.bin" in files(made.folder)
+
+
+@pytest.mark.parametrize("swap", ["symlink", "fifo"])
+def test_a_file_replaced_after_it_was_listed_is_refused_unfollowed(
+    swap, src, tmp_path, monkeypatch
+):
+    """A student's process racing the copy: ``policy.py`` becomes a link or a FIFO in between."""
+    real_open, secret = os.open, tmp_path / "secret.txt"
+    secret.write_text("the grader's")
+
+    def swap_then_open(path, flags, *args):
+        if str(path) == str(src / "policy.py") and (src / "policy.py").is_file():
+            os.unlink(path)
+            os.symlink(secret, path) if swap == "symlink" else os.mkfifo(path)
+        return real_open(path, flags, *args)
+
+    monkeypatch.setattr(os, "open", swap_then_open)  # opening the FIFO must not block
+    made = copy_folder(src, tmp_path / "dst", max_bytes=1 << 20)
+    assert files(made.folder) == ["answers.json", "data/deep/table.bin"]
+    assert len(made.refused) == 1 and made.refused[0].startswith("policy.py ")

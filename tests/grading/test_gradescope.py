@@ -27,6 +27,14 @@ def test_every_score_is_capped_to_its_part(score, most):
     assert data["score"] == round(2 * r.score, 4)
 
 
+#: The top-level keys of Gradescope's results.json ("Autograder specifications", Gradescope's
+#: documentation, https://gradescope-autograders.readthedocs.io/en/latest/specs/).
+GRADESCOPE_KEYS = {
+    "score", "execution_time", "output", "output_format", "test_output_format",
+    "test_name_format", "visibility", "stdout_visibility", "extra_data", "tests", "leaderboard",
+}  # fmt: skip
+
+
 def test_results_json_is_gradescopes_plain_text_format():
     results = [
         PartResult("q3_v_up", "Q3", 5.0, 10.0, "half"),
@@ -35,6 +43,8 @@ def test_results_json_is_gradescopes_plain_text_format():
     data = results_json(results, ["a note", "another"])
     assert data["score"] == 15.0 and data["output"] == "a note\nanother"
     assert data["output_format"] == data["test_output_format"] == "text"
+    assert data["stdout_visibility"] == "hidden"  # the log names seeds and paths: never shown
+    assert set(data) <= GRADESCOPE_KEYS
     assert data["tests"][0] == {
         "name": "Q3",
         "score": 5.0,

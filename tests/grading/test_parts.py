@@ -65,6 +65,8 @@ def test_gallery_submission_gets_its_expected_score(
             assert_allclose(r.score, share * r.max_score, rtol=0, atol=1e-9, err_msg=r.output)
     for part, phrase in entry.says.items():
         assert phrase in results[part].output, (part, results[part].output)
+    for r in results.values():  # what is kept is said only when it is less than everything
+        assert all(int(k) < 100 for k in re.findall(r"(\d+)% of the points kept", r.output))
     # No feedback shows a number of the key (two decimals or more, |value| >= 1).
     shown = " ".join(r.output for r in results.values())
     for reading in key.READINGS:
@@ -167,6 +169,8 @@ def test_q7_a_chain_q_star_reversed_or_swapped_is_named(undo, mistakes, weights,
     r = grade(write(tmp_path, {"chain": {"q_star": q.tolist()}}), weights)["q7_chain_q_star"]
     share = math.prod(weights.credit[m] for m in mistakes)
     assert r.score == pytest.approx(share * r.max_score), r.output
+    said = {"action_order": "(right, left)", "flipped": "E..A"}
+    assert [m for m, words in said.items() if words in r.output] == sorted(mistakes)
 
 
 def test_q7_a_chain_q_star_nothing_explains_scores_its_right_entries(weights, tmp_path):
@@ -337,3 +341,20 @@ def test_q6_every_answer_credited_is_explained_in_words(entries, gallery, weight
         for r in results.values():
             if 0 < r.score < r.max_score:
                 assert re.search(r"\d+% of the points kept|in proportion", r.output), r.output
+
+
+def test_q3_the_reading_is_inferred_past_an_answer_that_cannot_be_read(weights, tmp_path):
+    enter = np.asarray(key.grid_values("enter", "up")).tolist()
+    folder = write(tmp_path, {"gridworld": {"v_uniform": "not a table", "v_up": enter}})
+    r = grade(folder, weights, only=("q3_v_up",))["q3_v_up"]
+    assert "Reading: 'enter'" in r.output and r.score == r.max_score
+
+
+def test_q3_a_wrong_answer_is_judged_against_the_declared_readings_values(weights, tmp_path):
+    """Under the 'enter' reading, three entries off: the other 22 of 25 count as right."""
+    table = np.asarray(key.grid_values("enter", "uniform")).copy()
+    table[0, :3] += 7.0
+    data = {"gridworld": {"interpretation": "enter", "v_uniform": table.tolist()}}
+    r = grade(write(tmp_path, data), weights)["q3_v_uniform"]
+    assert "no recognised mistake explains them" in r.output
+    assert r.score == pytest.approx(22 / 25 * r.max_score)

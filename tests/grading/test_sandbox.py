@@ -180,6 +180,11 @@ def test_q7_a_contained_run_counts_the_same_frames_as_a_direct_run(tmp_path, run
             "(" + "y" * 200 + ")",
         ),
         ("import ctypes\ndef act(o):\n    ctypes.string_at(0)\n", 20, "killed by signal SIGSEGV"),
+        (  # last words that are not UTF-8: read all the same
+            "import os\ndef act(o):\n    os.write(2, b'\\xff last\\n')\n    os._exit(3)\n",
+            20,
+            "status 3 (\ufffd last)",
+        ),
         pytest.param(
             "import time\ndef act(o):\n    time.sleep(0.4)\n    return 0\n",
             1.5,

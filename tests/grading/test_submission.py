@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import os
 
+import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
@@ -131,6 +132,16 @@ def test_a_bad_grid_gets_a_message_naming_the_entry(value, phrase):
 
 
 @pytest.mark.parametrize(
+    ("shape", "hints", "expected"),
+    [*((s, parts.Q_HINTS, (25, 4)) for s in parts.Q_HINTS), ((2, 5), parts.CHAIN_HINTS, (5, 2))],
+)
+def test_a_table_of_a_known_wrong_shape_is_named_by_its_shape_with_the_hint(shape, hints, expected):
+    with pytest.raises(AnswerError) as info:
+        numbers(np.zeros(shape).tolist(), "q", expected, "states by actions", hints)
+    assert f"q has shape {'x'.join(map(str, shape))}; {hints[shape]}" in str(info.value)
+
+
+@pytest.mark.parametrize(
     ("value", "phrase"),
     [
         (None, "is null"),
@@ -160,7 +171,8 @@ def test_q6_action_names_are_read_in_any_case_and_with_synonyms():
     ("value", "phrase"),
     [
         ([1], "r is a list of 1; expected an object {n: {alpha: rms}}"),
-        ({"x": {"0.1": 0.3}}, "r key 'x' is not a number"),
+        ({"x": {"0.1": 0.3}}, "r key 'x' is not a number; expected n"),
+        ({"1": {"y": 0.3}}, "r['1'] key 'y' is not a number; expected alpha"),
         ({"inf": {"0.1": 0.3}}, "r key 'inf' is not finite"),
         ({"1": []}, "r['1'] is a list of 0; expected an object {alpha: rms}"),
         ({"1": {"0.1": "0.3"}}, "r['1']['0.1'] is the string '0.3'; expected a number"),
