@@ -3,7 +3,12 @@
 from __future__ import annotations
 
 import copy
+import json
 import math
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -132,8 +137,28 @@ def test_a_contract_key_must_be_a_plain_key_and_graded_keys_are_contract_keys():
     assert set(schema.graded_keys()) <= set(schema.contract_keys())
 
 
+def _cli(*args: str) -> subprocess.CompletedProcess:
+    """``main`` of ``python -m bellman.schema`` in a new interpreter: the schema declared afresh."""
+    env = {**os.environ, "PYTHONPATH": str(Path(schema.__file__).parents[2])}
+    code = "import sys\nfrom bellman.schema.__main__ import main\nsys.exit(main(sys.argv[1:]))"
+    cmd = [sys.executable, "-c", code, *args]
+    return subprocess.run(cmd, capture_output=True, text=True, env=env, check=False)
+
+
 def test_the_answer_key_page_is_generated_from_the_schema():
     page = (paths.ROOT / "docs" / "answer-key.md").read_text(encoding="utf-8")
     assert page == markdown(), "run: python -m bellman.schema doc > docs/answer-key.md"
     for key in schema.contract_keys():
         assert f"`{key}`" in page
+    printed = _cli("doc")  # what the command prints, from a schema declared in a new process
+    assert printed.returncode == 0 and printed.stdout == page, printed.stderr
+
+
+def test_the_command_line_checks_a_results_file_and_names_what_is_missing(contract_only, tmp_path):
+    good, bad = tmp_path / "good.json", tmp_path / "bad.json"
+    good.write_text(json.dumps(contract_only))
+    del contract_only["gridworld"]
+    bad.write_text(json.dumps(contract_only))
+    ok, refused = _cli("check", str(good)), _cli("check", str(bad))
+    assert ok.returncode == 0 and f"{good} matches the results schema" in ok.stdout
+    assert refused.returncode == 1 and "'gridworld." in refused.stderr
