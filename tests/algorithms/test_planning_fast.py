@@ -145,6 +145,16 @@ def test_q5_lu_work_is_the_closed_form_and_the_count_by_hand():
     assert lu_multiply_adds(L, U) == 1 * 2 + 1 * 0 + 0  # k = 0: one l below, two u right
 
 
+def test_q5_a_sparse_solve_is_accepted_exactly_when_its_bound_is_within_tol():
+    mdp, _, _ = _grid(12)
+    pi = uniform_policy(mdp)
+    bound = policy_evaluation_sparse(mdp, pi, method="splu").error_bound
+    assert bound > 0  # the direct solve's bound does not depend on tol
+    assert policy_evaluation_sparse(mdp, pi, method="splu", tol=bound).error_bound == bound
+    with pytest.raises(ConvergenceError):
+        policy_evaluation_sparse(mdp, pi, method="splu", tol=np.nextafter(bound, 0))
+
+
 @pytest.mark.parametrize("method", ["splu", "gmres"])
 def test_q5_sparse_evaluation_equals_the_dense_solve_within_its_bound(method):
     mdp, _, _ = _grid(12)
@@ -246,7 +256,7 @@ REFUSED = [
     (lambda: _vi(block=1.5), "^block must be an integer >= 1"),
     (lambda: lu_multiply_adds("L", L3.T), r"^L must be a sparse or dense \(n, n\) matrix, got 'L'"),
     (lambda: lu_multiply_adds(L3, [1]), r"^U must be a sparse or dense \(n, n\) matrix"),
-    (lambda: lu_multiply_adds(np.ones(3), L3.T), r"^L must be a 2-d \(n, n\) matrix"),
+    (lambda: lu_multiply_adds(np.ones(3), L3.T), r"^L must be a 2-d \(n, n\) matrix, got \[1\."),
     (lambda: lu_multiply_adds(L3, np.eye(2)), r"^L and U must be square of one shape, got \(3, 3"),
     (lambda: lu_multiply_adds(np.ones((2, 3)), np.ones((2, 3))), "^L and U must be square of one"),
     (lambda: lu_multiply_adds(L3.T, L3), r"^L must be lower triangular \(the lower .* at \(0, 1\)"),

@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from numpy.testing import assert_array_equal
 
 from bellman.learning.q_learning import epsilon_greedy, greedy_actions, q_learning_update
+from bellman.validation import describe
 
 
 class StubGenerator(np.random.Generator):
@@ -87,23 +88,39 @@ def test_q7_update_in_place_batched_and_one_at_a_time_agree():
 
 
 @pytest.mark.parametrize(
-    "kwargs, match",
+    "kwargs, phrase, shows_value",
     [
-        (dict(state=5), "state"),
-        (dict(action=1.0), "action"),
-        (dict(reward=np.nan), "reward.*finite"),
-        (dict(terminated=1), "terminated.*booleans"),
-        (dict(alpha=1.5), "alpha.*<= 1"),
-        (dict(gamma=-0.1), "gamma"),
-        (dict(q=np.zeros((3, 0))), "q.*S, A >= 1"),
-        (dict(out=np.zeros((2, 2))), "out.*shape of q"),
+        (dict(state=5), "indices in [0, 3)", False),
+        (dict(action=1.0), "indices in [0, 2)", True),
+        (dict(next_state=-1), "indices in [0, 3)", False),
+        (dict(reward=np.nan), "finite", False),
+        (dict(terminated=1), "booleans", True),
+        (dict(alpha=1.5), "<= 1", False),
+        (dict(gamma=-0.1), "[0, 1]", True),
+        (dict(q=np.zeros((3, 0))), "S, A >= 1", True),
+        (dict(out=np.zeros((2, 2))), "shape of q", True),
+        (dict(out=np.zeros((3, 2), dtype=np.float32)), "dtype float64", True),
     ],
 )
-def test_q7_update_refuses_bad_arguments_by_name(kwargs, match):
+def test_q7_update_refuses_bad_arguments_by_name(kwargs, phrase, shows_value):
+    """The message starts with the parameter's name; one about a value ends with it."""
     args = dict(q=np.zeros((3, 2)), state=0, action=1, reward=1.0, next_state=2, terminated=False)
     args |= dict(alpha=0.5, gamma=0.9) | kwargs
-    with pytest.raises(ValueError, match=match):
+    ((name, value),) = kwargs.items()
+    with pytest.raises(ValueError, match=f"^{name} must ") as info:
         q_learning_update(**args)
+    assert phrase in str(info.value)
+    assert not shows_value or str(info.value).endswith(f", got {describe(value)}")
+
+
+def test_q7_update_of_a_float32_table_is_equation_3_in_float64_rounded_once():
+    q = np.random.default_rng(3).normal(size=(2, 4, 3)).astype(np.float32)
+    s, a, r, s2, term = [1, 3], [2, 0], [0.3, -1.7], [0, 3], [False, True]
+    got = q_learning_update(q, s, a, r, s2, term, alpha=[0.5, 0.25], gamma=0.9)
+    for i, alpha in enumerate((0.5, 0.25)):
+        want = equation_3(q[i].astype(np.float64), s[i], a[i], r[i], s2[i], term[i], alpha, 0.9)
+        assert_array_equal(got[i], want.astype(np.float32))
+    assert got.dtype == np.float32 and not np.shares_memory(got, q)
 
 
 def grid_uniforms(n_actions: int, m_coin: int, m_pick: int) -> np.ndarray:
@@ -161,14 +178,15 @@ def test_q7_epsilon_greedy_batch_is_sequential_calls():
     "q_values, eps, rng, match",
     [
         ([0.0, 0.0], 1.2, np.random.default_rng(0), "epsilon"),
-        ([0.0, 0.0], 0.1, np.random.RandomState(0), "rng"),
+        ([0.0, 0.0], 0.1, np.random.RandomState(0), "rng must be a numpy.random.Generator"),
         ([np.nan, 0.0], 0.0, np.random.default_rng(0), "q_values"),
         ([], 0.0, np.random.default_rng(0), "q_values"),
     ],
 )
 def test_q7_epsilon_greedy_refuses_bad_arguments(q_values, eps, rng, match):
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(ValueError, match=f"^{match.split()[0]} must ") as info:
         epsilon_greedy(np.array(q_values), eps, rng)
+    assert str(info.value).startswith(match)
 
 
 def test_q7_greedy_actions_tie_to_the_lowest_index():

@@ -72,6 +72,7 @@ def test_q7_parameters_are_stored_as_python_numbers_and_the_defaults_are_the_doc
     log = LogarithmicDecay(minimum=0, ratio=np.int64(25))
     assert log.start == 1.0 and type(log.ratio) is float and type(log.minimum) is float
     assert ExponentialDecay(start=1, rate=0.5).minimum == 0.0
+    assert type(ExponentialDecay(start=1, rate=0.5, minimum=np.float32(0.25)).minimum) is float
     assert type(LinearDecay(start=1, end=0, steps=np.int64(3)).steps) is int
     assert (
         InverseTimeDecay(start=1, scale=1, minimum=0.25).describe() == "max(0.25, 1 / (1 + t/1)^1)"
@@ -134,7 +135,7 @@ REFUSED = [
     ),
     (lambda: Constant(0.5)(True), "^t must be a non-negative integer or an array of them"),
     (lambda: from_dict([("kind", "constant")]), r"^spec must be a dict with a 'kind' .*, got \[\("),
-    (lambda: from_dict({"kind": "cosine"}), r"^kind must be one of \['constant', 'exponential',"),
+    (lambda: from_dict({"kind": "cosine"}), r"^kind must be one of \['constant', .*got 'cosine'"),
     (lambda: from_dict({"value": 0.5}), "^kind must be one of"),
     (
         lambda: from_dict({"kind": "constant", "value": 0.5, "end": 0}),
