@@ -192,6 +192,7 @@ def test_q7_epsilon_greedy_refuses_bad_arguments(q_values, eps, rng, match):
 def test_q7_greedy_actions_tie_to_the_lowest_index():
     q = np.random.default_rng(7).integers(0, 3, size=(200, 4)).astype(float)
     assert_array_equal(greedy_actions(q), np.argmax(q, axis=1))  # numpy's first maximum
-    assert greedy_actions(np.array([1.0, 3.0, 3.0])) == 1
+    one = greedy_actions(np.array([1.0, 3.0, 3.0]))
+    assert one == 1 and type(one) is int  # one row: a Python int, as epsilon_greedy gives
     with pytest.raises(ValueError, match="q_values"):
         greedy_actions(np.array([np.nan, 1.0]))

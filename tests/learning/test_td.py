@@ -170,6 +170,10 @@ REFUSED = [
         lambda: td0_episode(V3, [2, 1, 2], R3, 0.1),
         r"^the last state S_T = 2 \(terminal\) is visited",
     ),
+    (  # reached one step early and stayed: visited at T - 1
+        lambda: td0_episode(V3, [0, 2, 2], R3, 0.1),
+        r"^the last state S_T = 2 \(terminal\) is visited",
+    ),
     (
         lambda: td0_episode([0, 0, 1.5], S3, R3, 0.1),
         r"^the terminal state's value must be 0, got V\[2\] = 1.5",
