@@ -89,28 +89,6 @@ def test_q7_stop_when_solved_stops_at_the_first_solving_episode():
     assert_array_equal(stopped.frames, full.frames[:k])
 
 
-def test_q7_a_seed_is_its_own_run_whatever_runs_beside_it():
-    config = ours_config(n_episodes=40, seeds=(4, 7), eval_episodes=5)
-    alone = [cartpole.train(config, s) for s in (7, 4)]
-    neighbours = config.replace(seeds=(1, 7, 9, 4), mirror=False)
-    results = cartpole_workers.run_local([neighbours, config, config])
-    for res in results[1:]:  # twice in one call: the same bits again
-        for s, a in zip(res.seeds, alone[::-1], strict=True):
-            assert s.seed == a.seed and s.q.tobytes() == a.q.tobytes()
-            assert_array_equal(s.frames, a.frames)
-    assert not np.array_equal(results[0].seeds[1].frames, alone[0].frames)  # mirror=False differs
-
-
-@pytest.mark.slow
-def test_q7_two_worker_processes_give_the_same_bits_as_one():
-    configs = [ours_config(n_episodes=60, seeds=tuple(range(5))), ours_config(seeds=(3,))]
-    one, two = cartpole_workers.run_many(configs, 1), cartpole_workers.run_many(configs, 2)
-    for a, b in zip(one, two, strict=True):
-        for x, y in zip(a.seeds, b.seeds, strict=True):
-            assert x.seed == y.seed and x.q.tobytes() == y.q.tobytes()
-            assert_array_equal(x.eval_frames, y.eval_frames)
-
-
 def test_q7_evaluation_is_gymnasiums_greedy_episodes():
     config = ours_config(n_episodes=15)
     d = config.discretizer()

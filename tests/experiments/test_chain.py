@@ -7,6 +7,7 @@ written out, and ``to_dict``'s summaries against the runs they summarise.
 from __future__ import annotations
 
 import io
+import json
 import sys
 
 import numpy as np
@@ -15,9 +16,11 @@ from hypothesis import given
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose, assert_array_equal
 
+from bellman import schema
 from bellman.envs.chain import LEFT, RIGHT
 from bellman.experiments.chain import ERROR_LEVELS, ChainConfig, first_below, run, train
 from bellman.learning.schedules import Constant, InverseTimeDecay
+from bellman.reporting.io import dumps_json
 
 
 def closed_form_q_star(n: int, left: float, right: float, gamma: float) -> np.ndarray:
@@ -66,6 +69,13 @@ def test_q7_chain_summaries_read_off_the_runs(study):
         k = out["episodes_to_error"][f"{level:g}"]
         assert errors[k - 1] < level and np.all(errors[: k - 1] >= level)
     assert out["steps"] == res.explore.visits.sum() and out["config"] == SHORT.to_dict()
+
+
+def test_q7_chain_to_dict_keys_are_the_results_schemas(study):
+    out = json.loads(dumps_json(study[1]))
+    for key in out:  # each declared, its value as declared
+        schema.read({"chain": out}, f"chain.{key}")
+    assert {k.split(".")[1] for k in schema.contract_keys() if k.startswith("chain.")} <= set(out)
 
 
 @given(st.lists(st.floats(0, 10), min_size=1, max_size=12), st.floats(0, 10))
@@ -136,7 +146,7 @@ def test_q7_chain_seed_drives_both_streams():
     assert not np.array_equal(a["visits"], c["visits"])
 
 
-def test_q7_chain_progress_bar_is_drawn_and_cleared(monkeypatch):
+def test_q7_chain_progress_bar_is_drawn_by_default_and_cleared(monkeypatch):
     class Terminal(io.StringIO):
         def isatty(self) -> bool:
             return True
@@ -144,7 +154,7 @@ def test_q7_chain_progress_bar_is_drawn_and_cleared(monkeypatch):
     monkeypatch.delenv("TQDM_DISABLE", raising=False)
     for progress in (True, False):
         monkeypatch.setattr(sys, "stderr", stream := Terminal())
-        run(_one_state(n_episodes=2), progress=progress)
+        run(_one_state(n_episodes=2), **({} if progress else {"progress": False}))
         text = stream.getvalue()
         assert (text.startswith("\rchain: ") and text.endswith("\r")) if progress else text == ""
 

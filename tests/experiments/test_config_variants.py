@@ -8,6 +8,8 @@ here are the studies' configs and the reporting helpers.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from numpy.testing import assert_array_equal
@@ -25,6 +27,11 @@ def _same(a, b):
     if hasattr(a, "values") and hasattr(a, "iterations"):
         assert_array_equal(a.values, b.values)
         assert a.iterations == b.iterations
+    elif dataclasses.is_dataclass(a):  # a config stores the canonical Python types too
+        assert a == b
+        assert [type(getattr(b, f.name)) for f in dataclasses.fields(a)] == [
+            type(getattr(a, f.name)) for f in dataclasses.fields(a)
+        ]
     elif isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
         assert_array_equal(a, b)
     else:
@@ -47,7 +54,9 @@ VARIANTS = [
     (
         "cfg-og-np",
         lambda: OptimalGridworldConfig(),
-        lambda: OptimalGridworldConfig(n_starts=np.int64(4), horizon=np.int32(12)),
+        lambda: OptimalGridworldConfig(
+            n_starts=np.int64(4), horizon=np.int32(12), max_iter=np.int64(100_000)
+        ),
     ),
     (
         "cfg-pe-array-cell",
@@ -79,6 +88,7 @@ VARIANTS = [
         lambda: ScaleConfig(),
         lambda: ScaleConfig(sizes=np.array([5, 10, 20, 40, 100, 200, 400, 1000])),
     ),
+    ("cfg-scale-np", lambda: ScaleConfig(), lambda: ScaleConfig(gamma=np.float64(0.9))),
     (
         "draw-starts-np",
         lambda: draw_starts(25, 5, 4, 3),

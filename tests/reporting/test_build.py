@@ -151,13 +151,19 @@ def test_build_tex_writes_every_file_and_keeps_an_unchanged_ones_mtime(project, 
     (project / "report" / "main.tex").write_text("$\\QThreeFamA$ and $\\QThreeSolo$")
     package = sections(q3=_GOOD)
     build.build_tex(package)
-    out = paths.GENERATED / "q3_macros.tex"
+    out, manifest = paths.GENERATED / "q3_macros.tex", paths.GENERATED / "manifest.json"
     assert "\\newcommand{\\QThreeFamB}{2.00}" in out.read_text()
-    assert json.loads((paths.GENERATED / "manifest.json").read_text()) == {"q3_macros.tex": "q3"}
-    os.utime(out, (1, 1))
+    assert json.loads(manifest.read_text()) == {"q3_macros.tex": "q3"}
+    for f in (out, manifest):
+        os.utime(f, (1, 1))
     (paths.GENERATED.parent / ".generated.new.left").mkdir()  # from an interrupted build
     build.build_tex(package)
-    assert out.stat().st_mtime == 1
+    assert out.stat().st_mtime == 1 and manifest.stat().st_mtime == 1  # nothing changed
+    (paths.GENERATED / "claims_old.json").write_text("{}")  # stale files of an earlier build
+    (paths.GENERATED / "old.tex").write_text("")
+    build.build_tex(package)
+    assert sorted(p.name for p in paths.GENERATED.iterdir()) == ["manifest.json", "q3_macros.tex"]
+    assert out.stat().st_mtime == 1 and manifest.stat().st_mtime > 1  # the manifest is new
     assert sorted(p.name for p in paths.BUILD.iterdir()) == ["fragments", "generated", "notebooks",
                                                             "results.json"]  # fmt: skip
 
@@ -192,12 +198,24 @@ def test_a_renderer_error_names_the_file_and_the_key_it_read(project, sections):
     [
         ("{'x.txt': ''}", "section s returned a bad file name 'x.txt'"),
         ("{'a/x.tex': ''}", "section s returned a bad file name 'a/x.tex'"),
+        ("{'x.json': ''}", "section s returned a bad file name 'x.json'"),
+        ("{'claims_x.txt': ''}", "section s returned a bad file name 'claims_x.txt'"),
         ("{'x.tex': 1}", "section s returned int for x.tex"),
     ],
 )
 def test_render_all_refuses_bad_output_naming_the_section(sections, out, phrase):
     with pytest.raises(ValueError, match=phrase):
         build.render_all({}, "r.json", sections(s=f"def render(r):\n    return {out}"))
+
+
+def test_render_all_returns_each_tex_and_claims_file_and_the_section_that_wrote_it(sections):
+    pkg = sections(
+        b="def render(r):\n    return {'claims_b.json': '{}', 'b.tex': 'B'}",
+        a="def render(r):\n    return {'a.tex': 'A'}",
+    )
+    written, files = build.render_all({}, "r.json", pkg)
+    assert list(written.items()) == [("a.tex", "a"), ("b.tex", "b"), ("claims_b.json", "b")]
+    assert files == {"a.tex": "A", "b.tex": "B", "claims_b.json": "{}"}
 
 
 def test_two_sections_writing_one_file_are_refused(sections):

@@ -56,7 +56,10 @@ def test_a_figure_saved_twice_is_the_same_bytes(project):
 
 def test_a_pdf_without_its_record_or_with_another_figures_is_refused(tmp_path):
     (tmp_path / "stray.pdf").write_bytes(b"%PDF-1.4\n")
-    with pytest.raises(ValueError, match="figure stray.pdf has no record stray.json"):
+    with pytest.raises(
+        ValueError,
+        match=r"figure stray\.pdf has no record stray\.json.*bellman\.plots\.style\.save_figure",
+    ):
         figure_records(tmp_path)
     (tmp_path / "stray.json").write_text('{"figure": "other", "notebook": null}')
     with pytest.raises(ValueError, match="names figure 'other', not 'stray'"):

@@ -10,6 +10,7 @@ import contextlib
 import json
 import os
 import re
+import shutil
 
 import nbclient
 import nbconvert
@@ -18,6 +19,7 @@ import nbformat.v4 as v4
 import pytest
 from nbclient.exceptions import CellExecutionError, CellTimeoutError, DeadKernelError
 
+from bellman import paths
 from bellman.reporting import run_notebook
 from bellman.reporting.results import RUN_TOKEN_ENV
 
@@ -95,14 +97,20 @@ def run(project, monkeypatch, capsys):
 
 
 def test_a_run_writes_the_executed_copy_html_deps_and_the_fragments_token(project, run):
+    package = project / "src" / "bellman"
+    for name in ("b.py", "unused.py", "__pycache__/b.cpython-312.pyc", "data/search.json"):
+        (package / name).parent.mkdir(parents=True, exist_ok=True)
+        (package / name).write_text("")
     assert run() == (0, "")
     out = project / "build" / "notebooks"
     token = (out / "nb.token").read_text().strip()
     assert json.loads((project / "build/fragments/nb.json").read_text())["_run_token"] == token
     assert token == run_notebook.run_token(project / "notebooks" / "nb.ipynb")
     rule, *empty = (project / "build/deps/nb.d").read_text().splitlines()
-    assert rule == "build/notebooks/nb.ipynb: src/bellman/b.py src/x.py"
-    assert empty == ["src/bellman/b.py:", "src/x.py:"]  # a deleted module stops no build
+    # the modules imported, then the package's data files (not its other modules)
+    inputs = ["src/bellman/b.py", "src/x.py", "src/bellman/data/search.json"]
+    assert rule == "build/notebooks/nb.ipynb: " + " ".join(inputs)
+    assert empty == [f"{m}:" for m in inputs]  # a deleted input stops no build
     executed = nbformat.read(out / "nb.ipynb", as_version=4)
     assert [c.cell_type for c in executed.cells] == ["markdown", "code", "code"]  # probe gone
     assert executed.cells[1].outputs[0]["text"] == "saved ./build/f\n"
@@ -147,7 +155,7 @@ def test_a_rerun_first_removes_the_earlier_runs_files(project, run):
     assert not any(f.exists() for f in earlier)
 
 
-def test_the_run_token_is_a_digest_of_the_notebook_and_the_package(project):
+def test_the_run_token_is_a_digest_of_the_notebook_and_the_package(project, monkeypatch):
     nb = project / "notebooks" / "a.ipynb"
     nb.write_text("{}")
     module = project / "src" / "bellman" / "m.py"
@@ -157,10 +165,17 @@ def test_the_run_token_is_a_digest_of_the_notebook_and_the_package(project):
     assert len(token) == 32 and token == run_notebook.run_token(nb)
     tokens = {token}
     for change in (lambda: module.write_text("x = 2\n"), lambda: nb.write_text("{ }"),
-                   lambda: (project / "requirements.lock").write_text("a==1\n")):  # fmt: skip
+                   lambda: (project / "requirements.lock").write_text("a==1\n"),
+                   lambda: module.rename(module.with_name("n.py"))):  # fmt: skip
         change()
         tokens.add(run_notebook.run_token(nb))
-    assert len(tokens) == 4
+    assert len(tokens) == 5
+    last = run_notebook.run_token(nb)
+    (module.parent / "data.json").write_text("[]")  # not a module
+    assert run_notebook.run_token(nb) == last
+    clone = shutil.copytree(project, project.parent / "clone")  # another checkout of the same
+    monkeypatch.setattr(paths, "ROOT", clone)
+    assert run_notebook.run_token(clone / "notebooks" / "a.ipynb") == last
 
 
 def test_kernel_env_puts_the_venvs_kernels_first_and_names_the_notebook(monkeypatch):

@@ -7,7 +7,7 @@ import re
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 
 from bellman.learning.schedules import (
@@ -104,6 +104,7 @@ _ESCAPED = re.compile(r"\\(?:textbackslash|textasciitilde|textasciicircum)\{\}|\
 
 
 @given(st.text(max_size=30))
+@example("\\&%$#_{}~^ and text")  # every special character, once
 def test_escape_leaves_no_special_character_unescaped(text):
     out = escape(text)
     assert not set("\\&%$#_{}~^") & set(_ESCAPED.sub("", out))
@@ -133,15 +134,20 @@ def test_tabular_cells_are_the_cells_given_under_the_header():
         tabular(None, "ab")
 
 
-@given(st.lists(st.lists(_reals, min_size=3, max_size=3), min_size=1, max_size=4))
-def test_grid_tabular_cells_parse_back_to_the_grid(grid):
-    table = grid_tabular(grid, digits=1, marks={(0, 1): "A"})
+@given(
+    st.lists(st.lists(_reals, min_size=3, max_size=3), min_size=1, max_size=4),
+    st.sampled_from([None, 0, 3]),
+)
+def test_grid_tabular_cells_parse_back_to_the_grid(grid, digits):
+    passed = {} if digits is None else {"digits": digits}
+    table = grid_tabular(grid, marks={(0, 1): "A"}, **passed)
+    shown = 1 if digits is None else digits  # one decimal by default, as in Figure 2
     cells = _cells(table)
     assert len(cells) == len(grid)
     for r, row in enumerate(cells):
         for c, cell in enumerate(row):
             number = re.search(r"\$(-?[\d.]+)\$", cell).group(1)
-            assert number == fmt(grid[r][c], 1)
+            assert number == fmt(grid[r][c], shown)
             assert cell.startswith("\\textsuperscript{A}") == ((r, c) == (0, 1))
 
 

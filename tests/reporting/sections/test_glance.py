@@ -119,3 +119,10 @@ def test_glance_the_chain_line_is_checked(results):
     results["chain"]["q_learned"][1] = [9.5 + 1e-12, 9.0 + 1e-12]
     with pytest.raises(ClaimError, match="glance-chain-one-action-everywhere"):
         glance.render(results)
+
+
+def test_glance_every_conv_and_glance_macro_of_the_report_is_rendered(results):
+    defined = macros(glance.render(results)["glance_macros.tex"])
+    tex = "".join(p.read_text() for p in sorted((paths.REPORT / "sections").glob("*.tex")))
+    used = set(re.findall(r"\\((?:Conv|Glance)[A-Za-z]+)", tex))
+    assert used and used <= set(defined), f"undefined: {sorted(used - set(defined))}"

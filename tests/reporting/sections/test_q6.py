@@ -309,3 +309,39 @@ def test_q6_compared_numbers_are_printed_alike(gridworld_results, macros, digits
     pairs += [("QSixFinalErrorNine", "QSixVIPIDiff"), ("QSixVBprime", "QSixVAprime")]
     for a, b in pairs:
         assert digits(m[a]) == digits(m[b]), (a, b)
+
+
+def _bootstrap_off_by_tol(results):
+    """One bootstrapped return off v_* by exactly the tolerance (the tolerance set to the gap)."""
+    g = results["gridworld"]
+    t = g["trajectories"][0]
+    v = np.asarray(g["v_star"])[tuple(t["start"])]
+    t["bootstrapped_return"] = v + g["vi_tol"]
+    g["vi_tol"] = abs(t["bootstrapped_return"] - v)
+
+
+#: Edits onto a claim's boundary where its comparison is not strict: the claim still holds.
+HOLDS_AT_EDGES = [
+    ("q6-vi-pi-agree", lambda r: r["gridworld"].update(vi_pi_max_diff=r["gridworld"]["vi_tol"])),
+    ("q6-bootstrap-gives-v-star", _bootstrap_off_by_tol),
+]
+
+
+@pytest.mark.parametrize(("name", "edit"), HOLDS_AT_EDGES)
+def test_q6_claims_hold_at_their_edges(gridworld_results, name, edit):
+    edit(gridworld_results)
+    record = json.loads(q6.render(gridworld_results)["claims_q6.json"])
+    assert [d["holds"] for d in record["claims"] if d["name"] == name] == [True]
+
+
+def test_q6_claims_judged_against_a_tolerance_record_it(gridworld_results):
+    tol = gridworld_results["gridworld"]["vi_tol"]
+    limits = dict.fromkeys(
+        ["q6-vi-pi-agree", "q6-in-place-same-answer", "q6-bold-is-v-star",
+         "q6-optimality-equation", "q6-stops-at-the-red-line", "q6-bootstrap-gives-v-star"],
+        tol,
+    ) | {"q6-error-below-bound": q6.BOUND_ROUNDING}  # fmt: skip
+    record = json.loads(q6.render(gridworld_results)["claims_q6.json"])
+    judged = {d["name"]: d["numbers"] for d in record["claims"]}
+    for name, limit in limits.items():
+        assert limit in judged[name].values(), name

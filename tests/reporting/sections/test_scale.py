@@ -181,3 +181,32 @@ def test_scale_table_names_its_columns_and_prints_one_precision_each(scale_resul
     for row in rows[1:]:
         assert [digits(row[i]) for i in range(7)] == [0, 0, 0, 2, 2, 1, 2]
         assert digits(row[8]) == 1
+
+
+@pytest.mark.parametrize("step", [1, 2, 3])
+def test_scale_a_dip_of_the_lu_vi_ratio_at_any_one_step_is_refused(scale_results, step):
+    rows = _rows(scale_results)  # the ratio doubles at each step: 0.9 x the one before dips once
+    rows[step]["splu_over_vi_work"] = 0.9 * rows[step - 1]["splu_over_vi_work"]
+    with pytest.raises(ClaimError) as err:
+        scale.render(scale_results)
+    assert err.value.claim == "scale-lu-vi-gap-widens"
+
+
+@pytest.mark.parametrize("key", ["splu_work", "dense_work"])
+def test_scale_an_exponent_at_the_linear_limit_is_not_faster_than_linear(scale_results, key):
+    scale_results["scale"]["growth_exponents"][key] = 1 + scale.LINEAR_ATOL
+    with pytest.raises(ClaimError) as err:
+        scale.render(scale_results)
+    assert err.value.claim == "scale-linear-methods"
+
+
+def test_scale_a_study_without_a_dense_solve_is_refused_on_numbers(scale_results):
+    for row in scale_results["scale"]["rows"]:
+        row["dense_run"] = False
+        row.pop("dense_vs_splu_max_difference", None)
+    with pytest.raises(ClaimError) as err:
+        scale.render(scale_results)
+    assert err.value.claim == "scale-solves-agree"
+    judged = re.findall(r"(\w+) = ([^,]+)", str(err.value).split(": ", 1)[1])
+    assert len(judged) == 5, judged  # tol and the four bounds, each a number (none measured: 0)
+    assert all(isinstance(json.loads(v), float) for _, v in judged), judged

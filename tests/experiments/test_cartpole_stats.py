@@ -1,0 +1,61 @@
+"""Q7(ii): what the report says about a CartPole run: bars, curves and collapses."""
+
+from __future__ import annotations
+
+import statistics
+
+import numpy as np
+from numpy.testing import assert_allclose, assert_array_equal
+
+from bellman.experiments import cartpole_stats
+from bellman.experiments.cartpole import CartPoleResult, SeedResult, ours_config
+from bellman.experiments.cartpole_workers import run_local
+
+
+def test_q7_a_collapse_is_a_trailing_mean_falling_to_half_its_peak():
+    up = [300] * 150
+    fall = up + [50] * 120 + [400] * 200  # the 100-episode mean goes 300 -> 50 -> 400
+    dip = up + [200] * 120  # 300 -> 200: a fall of a third only
+    never = [100] * 300  # never reaches the bar
+    half = up + [150] * 120  # 300 -> 150: exactly half counts
+    out = cartpole_stats.collapses([fall, dip, never, half], [7, 8, 9, 10], bar=200)
+    assert out["collapsed_seeds"] == [7, 10] and out["n_recovered"] == 1
+    big = out["largest"]
+    assert (big["seed"], big["peak"], big["trough"], big["final"]) == (7, 300.0, 50.0, 400.0)
+    assert big["trough_episode"] == 250 and big["peak_episode"] == 100  # 151..250 all 50
+    assert out["per_seed"][1]["trough"] == 200.0 and not out["per_seed"][1]["collapsed"]
+
+
+def test_q7_curves_keep_every_seed_to_the_end():
+    stopped = [10] * 50 + [500] * 100  # stops after 150 episodes, at a trailing mean of 500
+    full = list(range(300))
+    out = cartpole_stats.curves([stopped, full], budget=300, window=100)
+    assert out["n_training"][:150] == [2] * 150 and out["n_training"][150:] == [1] * 150
+    trail = cartpole_stats.trailing_mean(full, 100)
+    assert_allclose(out["trailing_median"][200:], (500.0 + trail[200:]) / 2, rtol=1e-12)
+    assert_allclose(out["frames_median"][149], (500 + 149) / 2)
+    assert len(out["frames_q3"]) == 300
+
+
+def test_q7_run_stats_stretches_and_bar_per_seed():
+    res = run_local([ours_config(n_episodes=60, seeds=(0, 1), eval_episodes=5)])[0]
+    st_ = cartpole_stats.run_stats(res, 200)
+    for s, first, keep in zip(
+        res.seeds, st_["first_reaching_bar"], st_["keeping_bar_from"], strict=True
+    ):
+        f = s.frames
+        assert first is None or (f[first - 1] >= 200 and (f[: first - 1] < 200).all())
+        assert keep is None or ((f[keep - 1 :] >= 200).all() and (keep == 1 or f[keep - 2] < 200))
+    mins = [int(s.eval_frames.min()) for s in res.seeds]
+    assert st_["seeds_meeting_bar"] == sum(m >= 200 for m in mins)
+    assert st_["failing_seeds"] == [s.seed for s, m in zip(res.seeds, mins, strict=True) if m < 200]
+    assert_array_equal(st_["training_steps"], sum(int(s.frames.sum()) for s in res.seeds))
+
+
+def test_q7_run_stats_eval_median_is_over_the_seeds_means():
+    ev = [[500, 500], [10, 30], [150, 250]]  # seed means 500, 20, 200; all frames' mean 240
+    config = ours_config(seeds=(0, 1, 2), eval_episodes=2)
+    seeds = [SeedResult(s, None, np.array([9]), np.array(e), None, None) for s, e in enumerate(ev)]
+    st_ = cartpole_stats.run_stats(CartPoleResult(config, seeds), 200)
+    assert st_["eval_median_of_seed_means"] == statistics.median(map(statistics.mean, ev))
+    assert st_["eval_mean"] == np.mean(ev)

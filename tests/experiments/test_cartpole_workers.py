@@ -1,0 +1,49 @@
+"""Q7(ii): CartPole runs spread over worker processes, each seed its own run."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numpy.testing import assert_array_equal
+
+from bellman.experiments import cartpole, cartpole_workers
+from bellman.experiments.cartpole import ours_config
+
+
+def test_q7_a_seed_is_its_own_run_whatever_runs_beside_it():
+    config = ours_config(n_episodes=40, seeds=(4, 7), eval_episodes=5)
+    alone = [cartpole.train(config, s) for s in (7, 4)]
+    neighbours = config.replace(seeds=(1, 7, 9, 4), mirror=False)
+    results = cartpole_workers.run_local([neighbours, config, config])
+    for res in results[1:]:  # twice in one call: the same bits again
+        for s, a in zip(res.seeds, alone[::-1], strict=True):
+            assert s.seed == a.seed and s.q.tobytes() == a.q.tobytes()
+            assert_array_equal(s.frames, a.frames)
+    assert not np.array_equal(results[0].seeds[1].frames, alone[0].frames)  # mirror=False differs
+
+
+def test_q7_worker_processes_run_each_seed_alone_on_the_callers_bellman(tmp_path, monkeypatch):
+    shadow = tmp_path / "bellman"  # another bellman first on the path must not be the workers'
+    shadow.mkdir()
+    (shadow / "__init__.py").write_text("raise ImportError('a stale copy')\n")
+    monkeypatch.setenv("PYTHONPATH", str(tmp_path))
+    configs = [
+        ours_config(n_episodes=8, seeds=(3, 0, 5), eval_episodes=2),
+        ours_config(seeds=(2,), n_episodes=4, eval_episodes=1),
+    ]
+    for config, res in zip(configs, cartpole_workers.run_many(configs, 2), strict=True):
+        assert res.config == config
+        for s, seed in zip(res.seeds, config.seeds, strict=True):
+            (alone,) = cartpole_workers.run_local([config.replace(seeds=(seed,))])[0].seeds
+            assert s.seed == seed and s.q.tobytes() == alone.q.tobytes()
+            assert_array_equal(s.eval_frames, alone.eval_frames)
+
+
+@pytest.mark.slow
+def test_q7_two_worker_processes_give_the_same_bits_as_one():
+    configs = [ours_config(n_episodes=60, seeds=tuple(range(5))), ours_config(seeds=(3,))]
+    one, two = cartpole_workers.run_many(configs, 1), cartpole_workers.run_many(configs, 2)
+    for a, b in zip(one, two, strict=True):
+        for x, y in zip(a.seeds, b.seeds, strict=True):
+            assert x.seed == y.seed and x.q.tobytes() == y.q.tobytes()
+            assert_array_equal(x.eval_frames, y.eval_frames)
