@@ -195,11 +195,13 @@ build/report.pdf: $(REPORT_SRC) build/generated/manifest.json $(EXECUTED) | tex-
 report: tex-check build/report.pdf ## Build build/report.pdf (venv, TeX, notebooks, results.json, LaTeX)
 
 # --- tests -------------------------------------------------------------------------------------
+# pytest-xdist spreads the tests over the cores (`-n auto`; an `xdist_group` stays on one worker);
+# `pytest` alone runs them in one process.
 test: $(VENV_OK) ## Run the tests (the slow ones excepted); ends with one line per homework question
-	$(VPY) -m pytest
+	$(VPY) -m pytest -n auto --dist loadgroup
 
 test-all: $(VENV_OK) ## Run every test, the slow ones (marked `slow`) included
-	$(VPY) -m pytest -m ''
+	$(VPY) -m pytest -n auto --dist loadgroup -m ''
 
 # Line and branch coverage of the fast tests, by coverage.py (pinned in requirements.lock, where
 # mutmut brings it). Code that runs in other processes (the CartPole workers, the grader's

@@ -15,7 +15,6 @@ import signal
 import subprocess
 import time
 
-import nbformat
 import pytest
 
 from bellman import paths
@@ -69,6 +68,8 @@ def fake(tmp_path):
     shutil.copy(paths.ROOT / "src" / "bellman" / "reporting" / "run_notebook.py", runner)
     os.utime(runner, (0, 0))
     (root / "notebooks").mkdir()
+    import nbformat  # here, not at the top: its import takes seconds, and these tests are slow
+
     for stem, value in (("nb_a", "1.25"), ("nb_b", "[1.0, 2.0, 3.5]")):
         nb = nbformat.v4.new_notebook()
         nb.cells = [nbformat.v4.new_code_cell(c.format(stem=stem, value=value)) for c in _CELLS]
@@ -166,6 +167,8 @@ def test_the_runner_with_a_real_kernel_numbers_cells_as_jupyter_and_checks_token
     hand = f"import pathlib\npathlib.Path('{where}').write_text('{{{{}}}}')"
 
     def notebook(stem, cells):
+        import nbformat
+
         nb = nbformat.v4.new_notebook()
         nb.cells = [nbformat.v4.new_markdown_cell("# t")]
         nb.cells += [nbformat.v4.new_code_cell(c.format(stem=stem)) for c in cells]

@@ -2,6 +2,8 @@
 
 The fake client's first code cell saves a fragment (with the run's token, unless a fault says
 otherwise); the probe is answered in two stdout chunks. A real kernel runs in test_pipeline.py.
+Jupyter's modules are imported where they are used: their import takes seconds (jsonschema's IRI
+checker builds its grammar), which only the worker running this ``xdist_group`` then pays.
 """
 
 from __future__ import annotations
@@ -12,24 +14,26 @@ import os
 import re
 import shutil
 
-import nbclient
-import nbconvert
-import nbformat
-import nbformat.v4 as v4
 import pytest
-from nbclient.exceptions import CellExecutionError, CellTimeoutError, DeadKernelError
 
 from bellman import paths
 from bellman.reporting import run_notebook
 from bellman.reporting.results import RUN_TOKEN_ENV
 
+pytestmark = pytest.mark.xdist_group("jupyter")
+
 
 class _HTML:
     def from_notebook_node(self, nb):
+        import nbformat
+
         return nbformat.writes(nb), {}
 
 
 def _client(root, fault=None):
+    import nbformat.v4 as v4
+    from nbclient.exceptions import CellExecutionError, CellTimeoutError, DeadKernelError
+
     class Client:
         code_cells_executed = 0
 
@@ -80,6 +84,11 @@ def _client(root, fault=None):
 
 @pytest.fixture
 def run(project, monkeypatch, capsys):
+    import nbclient
+    import nbconvert
+    import nbformat
+    import nbformat.v4 as v4
+
     (project / ".venv").mkdir()
     monkeypatch.setenv("JUPYTER_PATH", os.environ.get("JUPYTER_PATH", ""))
     monkeypatch.setattr(nbconvert, "HTMLExporter", _HTML)
@@ -111,6 +120,8 @@ def test_a_run_writes_the_executed_copy_html_deps_and_the_fragments_token(projec
     inputs = ["src/bellman/b.py", "src/x.py", "src/bellman/data/search.json"]
     assert rule == "build/notebooks/nb.ipynb: " + " ".join(inputs)
     assert empty == [f"{m}:" for m in inputs]  # a deleted input stops no build
+    import nbformat
+
     executed = nbformat.read(out / "nb.ipynb", as_version=4)
     assert [c.cell_type for c in executed.cells] == ["markdown", "code", "code"]  # probe gone
     assert executed.cells[1].outputs[0]["text"] == "saved ./build/f\n"
