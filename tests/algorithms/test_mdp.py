@@ -301,6 +301,7 @@ REFUSED = [
     (lambda: _m(R=[[np.nan], [0]]), "^R must not contain NaN"),
     (lambda: _m(actions=("a", "b")), r"^action_names must be 1 distinct names, got \('a', 'b'\)"),
     (lambda: _m(P=np.ones((1, 2, 1)), R=[[0, 0]], actions="ab"), "^action_names .* got 'ab'"),
+    (lambda: _m(P=np.ones((1, 2, 1)), R=[[0, 0]], actions=("a", "a")), "^action_names must be 2 d"),
     (lambda: _m(actions=(1,)), r"^action_names\[0\] must be a string, got 1"),
     (lambda: _m(state_names=("x",)), "^state_names must be 2 distinct names"),
     (lambda: _m(state_names=("x", "x")), "^state_names must be 2 distinct names"),

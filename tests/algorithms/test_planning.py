@@ -32,6 +32,7 @@ from bellman.planning import (
     q_from_v,
     stopping_threshold,
     value_iteration,
+    value_iteration_in_place,
 )
 
 MDPS = st.from_type(FiniteMDP)
@@ -299,6 +300,15 @@ def test_q4_policy_iteration_at_gamma_one_and_when_it_gives_up(proper, two_state
     with pytest.raises(ConvergenceError) as info:
         policy_iteration(two_state(order=("go", "stay")), max_iter=1)
     assert info.value.residual == np.inf and info.value.iterations == 1
+    P, R = np.zeros((3, 2, 3)), np.zeros((3, 2))  # stay or step right; staying in 2 pays 1
+    for s in range(3):
+        P[s, 0, s] = P[s, 1, min(s + 1, 2)] = 1.0
+    R[2, 0] = 1.0
+    walk = FiniteMDP(P, R, 0.5, ("stay", "right"))  # the better action spreads one state a step
+    assert_array_equal(policy_iteration(walk).residuals, [1.0, 0.5])  # v(1): 0, 1; v(0): 0, 1/2
+    with pytest.raises(ConvergenceError) as info:
+        policy_iteration(walk, max_iter=2)
+    assert (info.value.iterations, info.value.residual) == (2, 1.0)  # the last change, not inf
     with pytest.raises(ValueError, match="^policy_iteration: gamma = 1 needs every policy"):
         policy_iteration(FiniteMDP(np.ones((1, 1, 1)), np.zeros((1, 1)), 1.0, ("a",),
                                    terminal=np.array([False])))  # fmt: skip
@@ -385,6 +395,10 @@ def test_q5_every_iterate_and_residual_by_hand(two_state):
     # the residual that guarantees tol: tol (1 - gamma) / gamma; gamma 0 is exact, 1 has none
     thresholds = [stopping_threshold(g, 0.5) for g in (0.0, 0.5, 0.75, 1.0)]
     assert thresholds == [np.inf, 0.5, 1 / 6, 0.5]
+    # in place, the same residuals here (staying is greedy in both states whatever the order)
+    assert value_iteration_in_place(two_state(), tol=4 / 2**10).iterations == 10
+    with pytest.raises(ConvergenceError, match="^value_iteration_in_place did not converge in 3"):
+        value_iteration_in_place(two_state(), max_iter=3)
     zero = value_iteration(two_state(gamma=0.0), tol=1e-300)
     assert zero.iterations == 1
     assert_array_equal(zero.values, [1.0, 2.0])
@@ -447,6 +461,7 @@ REFUSED = [
     ),
     (lambda: policy_evaluation([M], [[1], [1]]), "^mdp must be a FiniteMDP"),
     (lambda: greedy_policy(M, [0, 0], atol=-1.0), r"^atol must be a finite number in \[0, inf\)"),
+    (lambda: greedy_mask([[1.0]], atol=-1.0), r"^atol must be a finite number in \[0, inf\)"),
     (lambda: greedy_mask([]), r"^q must have an action axis of length >= 1, got shape \(0,\)"),
     (lambda: greedy_mask(3.0), r"^q must have an action axis of length >= 1, got shape \(\)"),
     (lambda: greedy_mask([[1.0]], slack=-1), "^slack must be a finite number"),
