@@ -363,6 +363,15 @@ def test_q5_value_iteration_meets_its_tolerance_and_keeps_every_optimal_action(t
     assert np.all(res.policy[q >= q.max(axis=1, keepdims=True) - 1e-12])
 
 
+@pytest.mark.parametrize("solver", [value_iteration, value_iteration_in_place])
+def test_q5_value_iteration_keeps_actions_within_twice_gamma_tol_of_the_best(solver):
+    # both actions loop on the one state, so their q differ by the reward gap d whatever v is;
+    # q is within gamma tol of q*, so two optimal actions can look 2 gamma tol apart (= 1e-3)
+    for d, kept in ((0.9e-3, True), (1.1e-3, False)):
+        mdp = FiniteMDP(np.ones((1, 2, 1)), np.array([[1.0, 1.0 - d]]), 0.5, ("a", "b"))
+        assert solver(mdp, tol=1e-3).policy.tolist() == [[True, kept]]
+
+
 @given(data=st.data())
 def test_q5_value_iteration_at_gamma_one_meets_its_tolerance(episodic_mdps, data, brute_force):
     mdp = data.draw(episodic_mdps)
