@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ast
+import json
 from pathlib import Path
 
 import gymnasium as gym
@@ -11,10 +12,11 @@ import pytest
 from numpy.testing import assert_array_equal
 
 import bellman
-from bellman import compiled
+from bellman import compiled, schema
 from bellman.experiments import cartpole, cartpole_evaluation, cartpole_workers
 from bellman.experiments.cartpole import CartPoleConfig, ours_config
 from bellman.learning.schedules import LinearDecay
+from bellman.reporting.io import dumps_json
 
 
 def observed_state(config: CartPoleConfig, obs: np.ndarray) -> int:
@@ -112,6 +114,13 @@ def test_q7_a_short_training_run_holds_the_pole_for_200_frames():
     assert min(s.eval_frames.min() for s in res[0].seeds) >= 200
 
 
+def test_q7_result_to_dict_keys_are_the_results_schemas():
+    (res,) = cartpole_workers.run_local([ours_config(n_episodes=3, seeds=(0, 1))])
+    out = json.loads(dumps_json(res.to_dict()))
+    for key in out:  # each declared, its value as declared (a run's keys, as the twin's)
+        schema.read({"cartpole": {"no_mirror": out}}, f"cartpole.no_mirror.{key}")
+
+
 @pytest.mark.parametrize(
     "changes, match",
     [
@@ -145,6 +154,19 @@ def test_q7_episodes_to_solve_is_the_first_window_at_the_threshold():
     assert cartpole.episodes_to_solve([500] * 99) is None
     assert cartpole.solve_quantile([100, 110, 130, None], 0.5) == 120.0
     assert cartpole.solve_quantile([100, None, None], 0.5) is None
+
+
+@pytest.mark.parametrize(
+    "call, name",
+    [
+        (lambda: cartpole.episodes_to_solve([500.0] * 3, threshold=np.nan), "threshold"),
+        (lambda: cartpole.episodes_to_solve([[500.0]]), "frames"),
+        (lambda: cartpole.solve_quantile([100, -1], 0.5), r"values\[1\]"),
+    ],
+)
+def test_q7_solve_counts_refuse_bad_input_by_name(call, name):
+    with pytest.raises(ValueError, match=f"^{name} must"):
+        call()
 
 
 def test_sfc64_in_compiled_code_is_numpys_stream():

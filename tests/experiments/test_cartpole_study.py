@@ -38,6 +38,8 @@ def test_q7_sensitivity_columns_never_share_a_seed():
         assert all(c.stop_when_solved and c.eval_episodes == 0 for c in row)
     with pytest.raises(ValueError, match="seeds must lie below column_seed_stride.*overlap"):
         cartpole_study.sensitivity_configs(base, [(1, 1, 4, 4)], [Constant(0.2)], range(20), 60, 15)
+    with pytest.raises(ValueError, match=r"seeds\[0\].*>= 0"):  # refused as negative, first
+        cartpole_study.sensitivity_configs(base, [(1, 1, 4, 4)], [Constant(0.2)], [-1, 20], 60, 15)
     with pytest.raises(ValueError, match="alpha_options"):
         cartpole_study.sensitivity_configs(base, [(1, 1, 4, 4)], [0.2], range(5), 60, 100)
 

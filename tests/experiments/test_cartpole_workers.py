@@ -31,7 +31,7 @@ def test_q7_worker_processes_run_each_seed_alone_on_the_callers_bellman(tmp_path
         ours_config(n_episodes=8, seeds=(3, 0, 5), eval_episodes=2),
         ours_config(seeds=(2,), n_episodes=4, eval_episodes=1),
     ]
-    for config, res in zip(configs, cartpole_workers.run_many(configs, 2), strict=True):
+    for config, res in zip(configs, cartpole_workers.run_many(configs, 3), strict=True):
         assert res.config == config
         for s, seed in zip(res.seeds, config.seeds, strict=True):
             (alone,) = cartpole_workers.run_local([config.replace(seeds=(seed,))])[0].seeds

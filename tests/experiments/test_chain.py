@@ -135,6 +135,8 @@ def test_q7_run_solves_the_configured_model(n, left, right, gamma):
     cfg = ChainConfig(n_states=n, left_reward=left, right_reward=right, gamma=gamma, n_episodes=1)
     res = run(cfg, progress=False)
     assert_allclose(res.q_star, closed_form_q_star(n, left, right, gamma), rtol=1e-9, atol=0)
+    final = np.max(np.abs(res.explore.q - res.q_star))  # after the one episode
+    assert res.to_dict()["q_error_final"] == final
 
 
 def test_q7_chain_seed_drives_both_streams():
@@ -168,7 +170,7 @@ BAD_SETTINGS = {
 
 @pytest.mark.parametrize(("field", "value"), [(f, v) for f, vs in BAD_SETTINGS.items() for v in vs])
 def test_q7_chain_bad_settings_are_named(field, value):
-    with pytest.raises(ValueError, match=field):
+    with pytest.raises(ValueError, match=rf"^{field} must"):
         ChainConfig(**{field: value})
 
 

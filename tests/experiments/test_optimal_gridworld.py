@@ -312,9 +312,11 @@ def test_q6_study_records_the_in_place_sweeps(fragment):
 
 
 def test_q6_config_keeps_what_it_was_given():
-    cfg = OptimalGridworldConfig(gamma=np.float64(0.5), max_iter=7, seed=0, n_starts=np.int64(2))
+    cfg = OptimalGridworldConfig(
+        gamma=np.float64(0.5), max_iter=7, seed=np.int64(0), n_starts=np.int64(2)
+    )
     assert (cfg.gamma, cfg.max_iter, cfg.seed, cfg.n_starts) == (0.5, 7, 0, 2)
-    assert type(cfg.gamma) is float and type(cfg.n_starts) is int
+    assert type(cfg.gamma) is float and type(cfg.n_starts) is int and type(cfg.seed) is int
 
 
 def test_q6_optimality_record_counts_optimal_moves_off_the_board():

@@ -87,6 +87,7 @@ def study():
         ({"gammas": ()}, "gammas"),
         ({"gammas": (0.5, 0.5)}, "gammas"),
         ({"long_run_gammas": (0.9, 1.0)}, "long_run_gammas"),
+        ({"long_run_gammas": (0.9, 0.9)}, "long_run_gammas.*repeat"),
     ],
 )
 def test_q3_config_refuses_bad_settings_by_name(settings, match):

@@ -213,13 +213,14 @@ def test_ec_value_estimates_by_their_documented_seeds():
 
 
 BAD_CONFIGS = [
-    (RandomWalkConfig, "n_states", (4, 0, 1.5)), (RandomWalkConfig, "n_runs", (0, 1.5)),
+    (RandomWalkConfig, "n_states", (4, 0, -1, 1.5)), (RandomWalkConfig, "n_runs", (0, 1.5)),
     (RandomWalkConfig, "n_episodes", (0,)), (RandomWalkConfig, "seed", (-1,)),
     (RandomWalkConfig, "ns", ((0,), (1.5,), (), (2, 2), "12")),
     (RandomWalkConfig, "lambdas", ((2.0,), (-0.1,), (np.nan,), (0.1234567, 0.1234568))),
     (RandomWalkConfig, "alphas", ((1.5,), (True,))), (BiasVarianceConfig, "n_states", (2,)),
     (BiasVarianceConfig, "n_samples", (1, 0)), (BiasVarianceConfig, "lambdas", ((2.0,),)),
-    (BiasVarianceConfig, "ns", ((0,),)), (BiasVarianceConfig, "noise_scale", (-1.0, np.nan)),
+    (BiasVarianceConfig, "ns", ((0,),)), (BiasVarianceConfig, "seed", (-1,)),
+    (BiasVarianceConfig, "noise_scale", (-1.0, np.nan)),
     (BiasVarianceConfig, "estimates", (("zero", "bogus"), "zero", (), ("zero", "zero"))),
 ]  # fmt: skip
 

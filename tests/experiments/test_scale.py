@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
@@ -149,6 +149,7 @@ def test_scale_fits_every_measure_two_fitted_rows_have(small):
 
 @given(st.lists(st.integers(1, 10**6), min_size=2, max_size=8, unique=True),
        st.floats(-3, 3), st.floats(0.1, 100))  # fmt: skip
+@example([999_990, 999_995, 10**6], 2.0, 1.0)  # close sizes: the fit must centre both axes
 def test_scale_growth_exponent_recovers_a_power_law(states, p, c):
     s = np.asarray(states, dtype=float)
     assert_allclose(growth_exponent(s, c * s**p), p, rtol=1e-7, atol=1e-7)

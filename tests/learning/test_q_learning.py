@@ -85,6 +85,8 @@ def test_q7_update_in_place_batched_and_one_at_a_time_agree():
     q_learning_update(q, s, a, r, s2, term, alpha=alpha, gamma=0.9, out=spare)
     assert_array_equal(inplace, batched)
     assert_array_equal(spare, batched)
+    none = q_learning_update(q[:0], s[:0], a[:0], r[:0], s2[:0], term[:0], alpha=0.5, gamma=0.9)
+    assert none.shape == (0, 5, 3)  # a batch of no agents is no update, not an error
 
 
 @pytest.mark.parametrize(
@@ -96,6 +98,7 @@ def test_q7_update_in_place_batched_and_one_at_a_time_agree():
         (dict(reward=np.nan), "finite", False),
         (dict(terminated=1), "booleans", True),
         (dict(alpha=1.5), "<= 1", False),
+        (dict(alpha=-0.5), ">= 0", False),
         (dict(gamma=-0.1), "[0, 1]", True),
         (dict(q=np.zeros((3, 0))), "S, A >= 1", True),
         (dict(out=np.zeros((2, 2))), "shape of q", True),

@@ -73,7 +73,8 @@ def test_q7_parameters_are_stored_as_python_numbers_and_the_defaults_are_the_doc
     assert log.start == 1.0 and type(log.ratio) is float and type(log.minimum) is float
     assert ExponentialDecay(start=1, rate=0.5).minimum == 0.0
     assert type(ExponentialDecay(start=1, rate=0.5, minimum=np.float32(0.25)).minimum) is float
-    assert type(LinearDecay(start=1, end=0, steps=np.int64(3)).steps) is int
+    linear = LinearDecay(start=1, end=0, steps=np.int64(3))
+    assert type(linear.steps) is int and type(linear.end) is float
     assert (
         InverseTimeDecay(start=1, scale=1, minimum=0.25).describe() == "max(0.25, 1 / (1 + t/1)^1)"
     )

@@ -155,6 +155,7 @@ REFUSED = [
     (lambda: n_step_td_batch(V13, B1, 1, [0.5, 1.5]), r"^alphas must be step sizes in \[0, 1\]"),
     (lambda: n_step_td_batch(V13, B1, 1, [-0.5, 0.5]), r"^alphas must be step sizes in \[0, 1\]"),
     (lambda: n_step_td_batch(V13, B1, 1, [np.inf, 0.5]), r"^alphas must be step sizes"),
+    (lambda: n_step_td_batch(V13, B1, 1, 0.5), r"^alphas must be a 1-d array"),
     (lambda: td0_episode(V3, S3, [0.0, 1.0, 2.0], 0.1), r"^an episode needs T \+ 1 states and T"),
     (lambda: td0_episode(V3, [[0, 1, 2]], R3, 0.1), r"^an episode needs T \+ 1 states and T"),
     (lambda: td0_episode(V3, S3, [[0.0, 1.0]], 0.1), r"^an episode needs T \+ 1 states and T"),
