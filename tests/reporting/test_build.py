@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import os
 import platform
+import re
 import subprocess
 import textwrap
 import uuid
@@ -12,10 +13,10 @@ from importlib import metadata
 
 import pytest
 
-from bellman import paths
+from bellman import paths, schema
 from bellman.reporting import build
 from bellman.reporting.build import check_claims_named
-from bellman.reporting.claims import Claims
+from bellman.reporting.claims import ClaimError, Claims
 from bellman.reporting.results import RUN_TOKEN_KEY, ResultsError
 
 
@@ -78,6 +79,8 @@ def test_provenance_records_every_seed_key_and_the_commit_time(project, monkeypa
     assert record["seed"] == {"chain.config.seed": 3, "chain.eval_seeds": [5, 6]}
     assert record["built_at"] == "1970-01-02T00:00:00Z" and record["source_date_epoch"] == 86400
     assert record["python"] == platform.python_version() and record["figures"] == {}
+    declared = {e.key.split(".")[1] for e in schema.entries() if e.key.startswith("provenance.")}
+    assert set(record) == declared  # every key the schema declares, and no other
 
 
 def _fragment(project, stem: str, data: dict, token: str | None = "t1") -> None:
@@ -108,13 +111,15 @@ def test_a_fragment_the_last_run_did_not_write_is_refused_and_its_notebook_rerun
         build.build_results(["b"])
 
 
-def test_build_results_checked_against_the_schema_refuses_an_undeclared_key(project, monkeypatch):
+def test_build_results_is_checked_against_the_schema_unless_told_none(project, monkeypatch, capsys):
     (project / "requirements.lock").write_text("")
     monkeypatch.setenv("SOURCE_DATE_EPOCH", "0")
     _fragment(project, "a", {"gridworld": {"v_sideways": 1.0}})
-    with pytest.raises(ResultsError, match=r"gridworld\.v_sideways: not declared"):
-        build.build_results(["a"], schema="bellman.schema")
+    assert build.main(["results", "a"]) == 1  # the command line's default: bellman.schema
+    assert re.search(r"gridworld\.v_sideways: not declared", capsys.readouterr().err)
     assert not paths.RESULTS.exists()
+    assert build.main(["results", "a", "--schema", ""]) == 0
+    assert json.loads(paths.RESULTS.read_text())["gridworld"] == {"v_sideways": 1.0}
 
 
 @pytest.fixture
@@ -216,6 +221,19 @@ def test_render_all_returns_each_tex_and_claims_file_and_the_section_that_wrote_
     written, files = build.render_all({}, "r.json", pkg)
     assert list(written.items()) == [("a.tex", "a"), ("b.tex", "b"), ("claims_b.json", "b")]
     assert files == {"a.tex": "A", "b.tex": "B", "claims_b.json": "{}"}
+
+
+def test_a_refused_claim_quotes_the_reports_sentence_if_the_prose_has_it(project, sections):
+    refuse = "from bellman.reporting.claims import Claims\n\ndef render(r):\n"
+    refuse += "    Claims('q3').require('q3-worst-corner', False, worst=1)\n"
+    (project / "report" / "main.tex").write_text("\\claim{q3-worst-corner}{A corner is worst}")
+    with pytest.raises(ClaimError, match="q3-worst-corner.*A corner is worst") as err:
+        build.render_all({}, "r.json", sections(q3=refuse))
+    assert (err.value.claim, err.value.section) == ("q3-worst-corner", "q3")
+    (project / "report" / "main.tex").write_text("No claim here.")
+    with pytest.raises(ClaimError) as err:
+        build.render_all({}, "r.json", sections(q3=refuse))
+    assert "report says" not in str(err.value)
 
 
 def test_two_sections_writing_one_file_are_refused(sections):

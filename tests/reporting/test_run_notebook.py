@@ -9,6 +9,7 @@ checker builds its grammar), which only the worker running this ``xdist_group`` 
 from __future__ import annotations
 
 import contextlib
+import inspect
 import json
 import os
 import re
@@ -30,7 +31,7 @@ class _HTML:
         return nbformat.writes(nb), {}
 
 
-def _client(root, fault=None):
+def _client(root, made, fault=None):
     import nbformat.v4 as v4
     from nbclient.exceptions import CellExecutionError, CellTimeoutError, DeadKernelError
 
@@ -38,7 +39,8 @@ def _client(root, fault=None):
         code_cells_executed = 0
 
         def __init__(self, nb, **kwargs):
-            self.resources = kwargs["resources"]
+            self.resources, self.allow_errors = kwargs["resources"], kwargs["allow_errors"]
+            made.append(kwargs)
 
         @contextlib.contextmanager
         def setup_kernel(self, env):
@@ -64,8 +66,8 @@ def _client(root, fault=None):
                     "timeout": CellTimeoutError("late"),
                     "dead_cell": DeadKernelError("x"),
                 }
-                if fault in errors:
-                    raise errors[fault]
+                if fault in errors and not (fault == "fail" and self.allow_errors):
+                    raise errors[fault]  # as nbclient: an error is raised unless allowed
                 return
             frag = root / "build" / "fragments" / "nb.json"
             token = {"other_token": "else", "no_token": None}.get(fault, self.env[RUN_TOKEN_ENV])
@@ -83,7 +85,13 @@ def _client(root, fault=None):
 
 
 @pytest.fixture
-def run(project, monkeypatch, capsys):
+def client_options() -> list[dict]:
+    """The options each run of ``run`` gave its notebook client."""
+    return []
+
+
+@pytest.fixture
+def run(project, monkeypatch, capsys, client_options):
     import nbclient
     import nbconvert
     import nbformat
@@ -97,9 +105,12 @@ def run(project, monkeypatch, capsys):
     nb.cells = [v4.new_markdown_cell("# t"), v4.new_code_cell("save()"), v4.new_code_cell("plot()")]
     nbformat.write(nb, path)
 
-    def go(fault=None):
-        monkeypatch.setattr(nbclient, "NotebookClient", _client(project, fault))
-        status = run_notebook.execute(path, 60)
+    def go(fault=None, argv=None):
+        monkeypatch.setattr(nbclient, "NotebookClient", _client(project, client_options, fault))
+        if argv is None:
+            status = run_notebook.execute(path, 60)
+        else:
+            status = run_notebook.main([str(path), *argv])
         return status, capsys.readouterr().err
 
     return go
@@ -156,6 +167,12 @@ def test_a_faulty_run_is_refused_naming_the_cause_and_leaves_no_witness(
     assert status == 1
     assert re.search(phrase, err), err
     assert not (project / "build" / "notebooks" / "nb.ipynb").exists()
+
+
+def test_main_gives_every_cell_the_runners_timeout_unless_told_another(run, client_options):
+    default = inspect.signature(run_notebook.execute).parameters["timeout"].default
+    assert run(argv=[])[0] == 0 and run(argv=["--timeout", "7"])[0] == 0
+    assert [o["timeout"] for o in client_options] == [default, 7]
 
 
 def test_a_rerun_first_removes_the_earlier_runs_files(project, run):

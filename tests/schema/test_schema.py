@@ -15,7 +15,7 @@ import pytest
 
 from bellman import paths, schema
 from bellman.reporting.results import MissingResultError, ResultsError, view
-from bellman.schema.doc import markdown
+from bellman.schema.__main__ import main
 
 
 def _sample(entry: schema.Entry, dim_len: int = 2):
@@ -120,6 +120,20 @@ def test_read_returns_the_declared_value_from_any_part_of_the_results(contract_o
     assert schema.read(results, "cartpole.seeds").dtype.kind == "i"
 
 
+@pytest.mark.parametrize(
+    ("edit", "phrase"),
+    [
+        (lambda r: r.update(gridworld=[]), r"gridworld: must be an object"),
+        (lambda r: r["gridworld"].update(trajectories=[{"start": [0, 1]}, {"end": 1}]),
+         r"gridworld\.trajectories\[1\]\.end: not declared"),
+    ],
+)  # fmt: skip
+def test_a_misplaced_value_is_refused_by_where_it_is(contract_only, edit, phrase):
+    edit(contract_only)
+    with pytest.raises(schema.SchemaError, match=phrase):
+        schema.check(contract_only)
+
+
 def test_read_names_a_missing_or_undeclared_key(contract_only):
     results = view(contract_only, "r.json")
     with pytest.raises(MissingResultError, match=r"r\.json: missing key 'gridworld\.v_nowhere'"):
@@ -147,18 +161,22 @@ def _cli(*args: str) -> subprocess.CompletedProcess:
 
 def test_the_answer_key_page_is_generated_from_the_schema():
     page = (paths.ROOT / "docs" / "answer-key.md").read_text(encoding="utf-8")
-    assert page == markdown(), "run: python -m bellman.schema doc > docs/answer-key.md"
     for key in schema.contract_keys():
         assert f"`{key}`" in page
-    printed = _cli("doc")  # what the command prints, from a schema declared in a new process
-    assert printed.returncode == 0 and printed.stdout == page, printed.stderr
+    # What the command prints from a schema declared in a new process: the declarations run
+    # at import, so a process that imported the schema before a change cannot see it.
+    printed = _cli("doc")
+    assert printed.returncode == 0, printed.stderr
+    assert printed.stdout == page, "run: python -m bellman.schema doc > docs/answer-key.md"
 
 
-def test_the_command_line_checks_a_results_file_and_names_what_is_missing(contract_only, tmp_path):
+def test_the_command_line_checks_a_results_file_and_names_what_is_missing(
+    contract_only, tmp_path, capsys
+):
     good, bad = tmp_path / "good.json", tmp_path / "bad.json"
     good.write_text(json.dumps(contract_only))
     del contract_only["gridworld"]
     bad.write_text(json.dumps(contract_only))
-    ok, refused = _cli("check", str(good)), _cli("check", str(bad))
-    assert ok.returncode == 0 and f"{good} matches the results schema" in ok.stdout
-    assert refused.returncode == 1 and "'gridworld." in refused.stderr
+    assert main(["check", str(good)]) == 0
+    assert f"{good} matches the results schema" in capsys.readouterr().out
+    assert main(["check", str(bad)]) == 1 and "'gridworld." in capsys.readouterr().err

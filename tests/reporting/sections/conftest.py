@@ -7,6 +7,7 @@
   the formulas of the appendix), on which every claim of the appendix holds.
 - ``macros``, ``printed``, ``table_cells``: read a renderer's output back, so that tests compare
   what the report prints with the data, at the printed precision.
+- ``recorded``: a claim's record lists the numbers its predicate compares.
 """
 
 from __future__ import annotations
@@ -193,6 +194,25 @@ def cells():
 @pytest.fixture(scope="session")
 def digits():
     return decimals
+
+
+def assert_recorded(out: dict[str, str], name: str, *values) -> None:
+    """The decision ``name`` of a render's claims record lists each of ``values`` as a number.
+
+    A value listed twice must be recorded twice: a claim records the numbers its predicate
+    compares, not only one of two equal ones.
+    """
+    (record,) = [json.loads(t) for f, t in out.items() if f.startswith("claims_")]
+    (numbers,) = [d["numbers"] for d in record["claims"] if d["name"] == name]
+    left = list(numbers.values())
+    for v in values:
+        assert v in left, f"{name}: {v!r} not among the numbers recorded, {numbers}"
+        left.remove(v)
+
+
+@pytest.fixture(scope="session")
+def recorded():
+    return assert_recorded
 
 
 @pytest.fixture(scope="session")

@@ -253,7 +253,7 @@ def test_ec_every_claim_flips(claim, change):
     change(results)
     with pytest.raises(ClaimError, match=re.escape(claim)) as err:
         ec.render(results)
-    assert err.value.claim == claim
+    assert (err.value.claim, err.value.section) == (claim, "ec")
 
 
 @pytest.mark.parametrize(
@@ -261,6 +261,8 @@ def test_ec_every_claim_flips(claim, change):
     [
         ("ECBVZeroBiasHalfWords", edit((*ZERO_L, "squared_bias"), [0.2, 0.09, 0.05, 0.0]),
          "more than half", "less than half"),
+        ("ECBVZeroBiasHalfWords", edit((*ZERO_L, "squared_bias"), [0.2, 0.1, 0.05, 0.0]),
+         "more than half", "less than half"),  # exactly half is not more than half
         ("ECBestAlphaTieWords", edit((RW, "shared_best_alpha", "n_step"), []), "share", ""),
     ],
 )  # fmt: skip
@@ -270,6 +272,12 @@ def test_ec_every_word_follows_the_data(word, change, before, after):
     change(results)
     assert before not in macros(results)[word] and after in macros(results)[word]
     assert bool(after) or macros(results)[word] == ""
+
+
+def test_ec_the_half_bias_word_records_both_biases_it_compares(recorded):
+    results = fixture()
+    biases = at(*ZERO_L, "squared_bias")(results)
+    recorded(ec.render(results), "ECBVZeroBiasHalfWords", biases[0], biases[1])
 
 
 def test_ec_ties_are_listed_as_ties():

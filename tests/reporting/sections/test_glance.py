@@ -126,3 +126,12 @@ def test_glance_every_conv_and_glance_macro_of_the_report_is_rendered(results):
     tex = "".join(p.read_text() for p in sorted((paths.REPORT / "sections").glob("*.tex")))
     used = set(re.findall(r"\\((?:Conv|Glance)[A-Za-z]+)", tex))
     assert used and used <= set(defined), f"undefined: {sorted(used - set(defined))}"
+
+
+def test_glance_decisions_record_the_numbers_they_compare(results, recorded):
+    a = results["cartpole"]["assignment_setup"]
+    a["greedy_eval_frames"][2][0] = 150  # two of the three agents meet the bar
+    out = glance.render(results)
+    recorded(out, "GlanceAssignMeeting", 2, 3)
+    ahp = a["hyperparameters"]
+    recorded(out, "glance-assign-follows-the-tips", ahp["epsilon"], ahp["alpha"], ahp["q_init"])

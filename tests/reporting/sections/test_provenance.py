@@ -30,7 +30,9 @@ def _render(**changes):
 
 @pytest.mark.parametrize("dirty", [False, True])
 def test_the_macros_are_the_commit_date_python_and_cleanliness(dirty):
-    m = _macros(_render(dirty=dirty)["provenance_macros.tex"])
+    tex = _render(dirty=dirty)["provenance_macros.tex"]
+    assert re.sub(r"\\newcommand\{\\[A-Za-z]+\}\{.*\}\n", "", tex) == ""  # and nothing else
+    m = _macros(tex)
     assert m["ProvCommit"] == _RECORD["git_commit"] and m["ProvCommitShort"] == "0123456789"
     assert m["ProvBuildDate"] == "2026-12-15 20:00:00 UTC" and m["ProvPython"] == "3.11.7"
     assert (m["ProvDirtyNote"] != "") == dirty

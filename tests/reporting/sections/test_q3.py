@@ -384,6 +384,16 @@ def test_q3_claim_refused_when_the_data_contradict_it(gridworld_results, name, e
     assert err.value.claim == name and err.value.section == "q3"
 
 
+def test_q3_claims_record_the_numbers_they_compare(gridworld_results, recorded):
+    g = _g(gridworld_results)
+    uni = g["long_run"]["uniform"]
+    rows = sorted(uni["mean_value_by_gamma"].values(), key=lambda x: x["gamma"])
+    out = q3.render(gridworld_results)
+    recorded(out, "q3-uniform-mean-falls", uni["average_reward"], [x["mean"] for x in rows])
+    means = [_comp(gridworld_results, k)["mean"] for k in ("toward_a", "greedy_uniform")]
+    recorded(out, "q3-hand-greedy-tie-best", g["best_mean_policies"], *means)
+
+
 def test_q3_words_follow_the_data(gridworld_results, macros):
     cols = gridworld_results["gridworld"]["policy_comparison"]["toward_a"]
     cols["columns_first_reaching"] = {"A": [0, 1, 2, 3], "B": [4], "none": []}

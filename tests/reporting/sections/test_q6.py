@@ -239,6 +239,7 @@ EDGES = [
     ("q6-sweeps-like-one-over-log", _sweeps_log_at_the_factor),
     ("q6-main-closed-form", _set((_CF, "in", "target", "B"), "B")),
     ("q6-sweeps-like-one-over-log", _set(("vi_iterations_by_gamma", "0.9"), 38)),
+    ("q6-estimate-above-error", _set(("vi_bound_by_gamma", "0.9", "estimate_margin"), 0.0)),
 ]  # fmt: skip
 
 
@@ -345,3 +346,8 @@ def test_q6_claims_judged_against_a_tolerance_record_it(gridworld_results):
     judged = {d["name"]: d["numbers"] for d in record["claims"]}
     for name, limit in limits.items():
         assert limit in judged[name].values(), name
+
+
+def test_q6_the_cycle_claim_records_both_cycles_it_compares(gridworld_results, recorded):
+    steps = gridworld_results["gridworld"]["closed_forms"]["in"]["steps"]
+    recorded(q6.render(gridworld_results), "q6-a-pays-more", steps["A'->A"], steps["B'->B"])

@@ -50,8 +50,12 @@ def test_q7_every_macro_of_the_prose_is_rendered_and_every_claim_is_named(result
 
 
 def test_q7_macros_read_back_to_the_study(results):
+    results = copy.deepcopy(results)
     cp = results["cartpole"]
+    cp["path"]["rows"][1]["change"]["seeds_meeting_bar"] = -2  # a step that loses agents
     m = macros(q7_cartpole.render(results)["q7_cartpole_macros.tex"])
+    seeds = (int(m["QSevenSeedFirst"]), int(m["QSevenSeedLast"]))
+    assert seeds == (min(cp["seeds"]), max(cp["seeds"]))  # the prose writes the range
     a = cp["assignment_setup"]
     assert (
         int(m["QSevenAsgEvalMin"])
@@ -74,6 +78,16 @@ def test_q7_macros_read_back_to_the_study(results):
         assert m[f"QSevenPath{name}MeetBarChange"] == (
             "unchanged" if d == 0 else f"{'up' if d > 0 else 'down'} by ${abs(d)}$"
         )
+
+
+def test_q7_the_assignments_words_record_the_numbers_they_compare(results, recorded):
+    a = results["cartpole"]["assignment_setup"]
+    k, search = a["stats"]["collapses"]["n_collapsed"], results["cartpole"]["assignment_search"]
+    out = q7_cartpole.render(results)
+    recorded(out, "QSevenAsgCollapseWords", k)
+    recorded(out, "QSevenAsgScheduleWords", k, a["collapses_during_decay"])
+    differences = search["summary"]["closest_differences"]
+    recorded(out, "q7-search-chosen-differs-in-x", differences)
 
 
 def test_q7_tables_show_the_data(results):
