@@ -83,9 +83,10 @@ def test_constants_are_gymnasiums():
     assert inner.kinematics_integrator == "euler"
 
 
-def test_reset_states_refuses_seeds_beyond_32_bits():
-    with pytest.raises(ValueError, match="seed.*4294967295"):
-        cp.reset_states(2**32, 3)
+def test_reset_states_refuses_seeds_outside_32_bits():
+    for seed in (-1, 2**32):
+        with pytest.raises(ValueError, match="seed.*4294967295"):
+            cp.reset_states(seed, 3)
     with pytest.raises(ValueError, match="n_episodes"):
         cp.reset_states(0, 0)
 
@@ -129,6 +130,13 @@ def test_mirror_table_is_the_state_of_the_reflected_observation(bins, low, high)
     assert_array_equal(mirror[d(obs)], d(-obs))
 
 
+def test_the_configuration_is_kept_as_tuples_so_equal_grids_are_equal_and_hashable():
+    bins, low, high = GRIDS[0]
+    d = CartPoleDiscretizer(list(bins), np.asarray(low), list(high))
+    assert (d.bins, d.low, d.high) == (bins, low, high)
+    assert d == CartPoleDiscretizer(*GRIDS[0]) and hash(d) == hash(CartPoleDiscretizer(*GRIDS[0]))
+
+
 def test_mirror_needs_a_symmetric_grid():
     with pytest.raises(ValueError, match="not symmetric"):
         CartPoleDiscretizer(*GRIDS[2]).mirror_table()
@@ -141,6 +149,7 @@ def test_mirror_needs_a_symmetric_grid():
         (dict(bins=(1, 1, 0, 2), low=(0,) * 4, high=(1,) * 4), r"bins\[2\]"),
         (dict(bins=(1, 1, 2.0, 2), low=(0,) * 4, high=(1,) * 4), r"bins\[2\]"),
         (dict(bins=(1, 1, 2, 2), low=(0,) * 3, high=(1,) * 4), "low.*4 numbers"),
+        (dict(bins=(1, 1, 2, 2), low=(0,) * 4, high=(1,) * 5), "high.*4 numbers"),
         (dict(bins=(1, 1, 2, 2), low=(0,) * 4, high=(1, 1, 0, 1)), "pole_angle.*low < high"),
         (dict(bins=(1, 1, 2, 2), low=(0, 0, np.inf, 0), high=(1,) * 4), r"low\[2\]"),
         (dict(bins=(1, 1, 4096, 4097), low=(0,) * 4, high=(1,) * 4), "at most 16777216 states"),

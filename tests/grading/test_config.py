@@ -15,6 +15,7 @@ from bellman.grading.config import PARTS, WEIGHTS, load_weights
         ("q6_v_star = 10", "q6_v_star = -1", r"points.q6_v_star must lie in \[0"),
         ("gamma = 0.5 ", "gamma = 2.0 ", r"credit.gamma must lie in \[0, 1\]"),
         ("atol = 0.0051", "atol = true", "tolerance.atol must be a number"),
+        ("atol = 0.0051", "atol = 1.01", r"tolerance.atol must lie in \[0, 1\]"),
         ("episodes = 100", "", "cartpole.episodes is missing"),
         ("q3_v_up = 10", "q3_v_up = 10\nq9 = 1", "points.*unknown parts"),
         ("[credit]", "credit = 1\n[x]", "must have a .credit. table"),

@@ -11,6 +11,7 @@ import contextlib
 import ctypes
 import os
 import secrets
+import shutil
 import signal
 import socket
 import stat
@@ -19,6 +20,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 
@@ -54,10 +56,21 @@ def test_the_strongest_level_that_works_is_chosen(level, monkeypatch):
 @LINUX
 @pytest.mark.parametrize("where", ["namespaces", "user-namespaces", "process-group"])
 def test_q7_a_process_left_behind_is_killed_before_the_results_are_written(
-    where, policy_folder, marker, alive, tmp_path, namespaces
+    where, policy_folder, marker, alive, tmp_path, namespaces, monkeypatch
 ):
     if containment.probe(where) is not None:
         pytest.skip(f"{where} does not work here")
+    real_waitpid, looked = os.waitpid, set()
+
+    def not_yet_at_first(pid, flags):  # a child's exit not yet collectable at the first look
+        if flags == os.WNOHANG and pid not in looked:
+            looked.add(pid)
+            with contextlib.suppress(ChildProcessError):  # not ours: the real answer
+                os.waitid(os.P_PID, pid, os.WEXITED | os.WNOHANG | os.WNOWAIT)
+                return 0, 0
+        return real_waitpid(pid, flags)
+
+    monkeypatch.setattr(os, "waitpid", not_yet_at_first)
     results = tmp_path / "results.json"
     folder = policy_folder("leaves_a_process.py", {"results": str(results), "marker": marker})
     run = run_policy(folder, [0, 1], RunLimits(20, 1, 2048), level=where)
@@ -292,12 +305,47 @@ def test_a_policy_is_not_run_when_nothing_may_contain_it(monkeypatch, tmp_path):
 
 
 @ROOT_ONLY
-def test_a_lock_folder_someone_else_could_write_is_refused(tmp_path, monkeypatch):
+@pytest.mark.parametrize(("mode", "owner"), [(0o777, 0), (0o700, 4321)], ids=["open", "others"])
+def test_a_lock_folder_someone_else_could_write_is_refused(mode, owner, tmp_path, monkeypatch):
+    """Open to others, or another user's (who could then unlock every uid)."""
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
-    (tmp_path / "bellman-grading-uids").mkdir(mode=0o777)
-    os.chmod(tmp_path / "bellman-grading-uids", 0o777)
+    (tmp_path / "bellman-grading-uids").mkdir()
+    os.chmod(tmp_path / "bellman-grading-uids", mode)
+    os.chown(tmp_path / "bellman-grading-uids", owner, owner)
     with pytest.raises(RuntimeError, match="is not a folder of the grader's alone"):
         containment.UidLease()
+
+
+def test_a_runner_silent_past_the_probes_wait_did_not_start(monkeypatch):
+    """As if the wait for its first answer ran out: the probe does not go on to read it."""
+    monkeypatch.setattr(containment, "select", SimpleNamespace(select=lambda *a: ([], [], [])))
+    assert containment.try_level("process-group").startswith("the runner did not start")
+
+
+def test_the_unshare_found_on_the_graders_path_is_the_one_run(namespaces, tmp_path, monkeypatch):
+    """Wherever util-linux is installed (the runner's own environment has no PATH)."""
+    used = tmp_path / "used"
+    wrapper = tmp_path / "bin" / "unshare"
+    wrapper.parent.mkdir()
+    wrapper.write_text(f'#!/bin/sh\ntouch {used}\nexec {shutil.which("unshare")} "$@"\n')
+    wrapper.chmod(0o755)
+    monkeypatch.setenv("PATH", f"{wrapper.parent}{os.pathsep}{os.environ['PATH']}")
+    assert containment.try_level(namespaces) is None and used.exists()
+
+
+@LINUX
+def test_without_proc_the_process_group_sets_no_process_limit_and_still_runs(
+    policy_folder, tmp_path, monkeypatch
+):
+    """As on macOS: the grader's user's processes cannot be counted into a limit they share."""
+    limits = containment.Limits(20, 2048)
+    (tmp_path / "box").mkdir()
+    box = containment.Box(tmp_path / "box", "process-group", limits)
+    assert box.settings(False)["limits"]["nproc"] > limits.nproc  # the grader's own counted
+    monkeypatch.setattr(containment, "LINUX", False)
+    assert box.settings(False)["limits"]["nproc"] == 0
+    run = run_policy(policy_folder("always_left.py"), [0], RunLimits(20, 1, 2048), "process-group")
+    assert run.status == "ok", run.reason
 
 
 def test_a_level_whose_tools_are_missing_names_them(monkeypatch, tmp_path):

@@ -58,9 +58,12 @@ def test_links_special_files_and_hard_links_are_refused_unopened(src, tmp_path):
 
 
 @pytest.mark.skipif(os.geteuid() != 0, reason="making a device file needs root")
-def test_a_device_file_is_refused(src, tmp_path):
-    os.mknod(src / "null", 0o666 | stat.S_IFCHR, os.makedev(1, 3))
-    assert copy_folder(src, tmp_path / "dst", 1 << 20).refused == ["null is a device: not copied"]
+@pytest.mark.parametrize(
+    "kind, device", [(stat.S_IFCHR, (1, 3)), (stat.S_IFBLK, (7, 0))], ids=["char", "block"]
+)
+def test_a_device_file_is_refused(kind, device, src, tmp_path):
+    os.mknod(src / "dev", 0o600 | kind, os.makedev(*device))
+    assert copy_folder(src, tmp_path / "dst", 1 << 20).refused == ["dev is a device: not copied"]
 
 
 def test_a_copy_stops_at_its_size_files_and_depth_with_the_first_files_kept(src, tmp_path):
@@ -69,6 +72,12 @@ def test_a_copy_stops_at_its_size_files_and_depth_with_the_first_files_kept(src,
     assert made.incomplete == f"its files hold more than {4000 / 2**20:g} MB"
     assert {"answers.json", "policy.py"} <= set(files(made.folder))
     assert "big.bin" not in files(made.folder)
+    kept = [name for name in files(src) if "__pycache__" not in name]
+    total = sum((src / name).stat().st_size for name in kept)
+    made = copy_folder(src, tmp_path / "exact", max_bytes=total)  # exactly the budget: copied
+    assert made.incomplete is None and files(made.folder) == kept
+    assert all((made.folder / name).read_bytes() == (src / name).read_bytes() for name in kept)
+    assert "more than" in copy_folder(src, tmp_path / "over", max_bytes=total - 1).incomplete
     made = copy_folder(src, tmp_path / "b", max_bytes=1 << 20, max_files=2)
     assert made.incomplete == "it holds more than 2 files"
     assert files(made.folder) == ["answers.json", "policy.py"]

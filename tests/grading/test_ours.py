@@ -15,7 +15,7 @@ from bellman.envs.cartpole import CartPoleDiscretizer
 from bellman.experiments import cartpole
 from bellman.grading import ours, parts
 from bellman.grading.config import PARTS
-from bellman.grading.submission import load
+from bellman.grading.submission import KNOWN, load
 from bellman.reporting.io import to_jsonable
 
 DISC = CartPoleDiscretizer(bins=(1, 3, 6, 4), low=(0, -2, -0.21, -2), high=(0, 2, 0.21, 2))
@@ -65,6 +65,7 @@ def test_write_ours_writes_our_answers(tmp_path):
     data = json.loads((folder / "answers.json").read_text())
     assert data == to_jsonable(ours.our_answers(rms=False))
     assert data["gridworld"]["interpretation"] == "in" and not (folder / "policy.py").exists()
+    assert set(load(folder).answers) <= set(KNOWN)  # every key one the grader reads
 
 
 def test_our_answers_take_the_two_rms_tables_from_the_random_walk_study(monkeypatch):

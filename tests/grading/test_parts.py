@@ -40,12 +40,15 @@ def test_the_gallery_holds_every_named_submission(gallery):
     assert tuple(e.name for e in gallery.entries()) == gallery.NAMES
 
 
-def test_every_graded_key_of_the_schema_is_read_by_a_part(weights, tmp_path):
-    results = grade(write(tmp_path, {"_about": "nothing answered"}), weights)
+@pytest.mark.parametrize("said", ["missing", "null"])
+def test_every_graded_key_of_the_schema_is_read_by_a_part(said, weights, tmp_path):
+    """Left out, each is said to be missing; left as the template's null, to be null."""
+    data = {name: None for name in GRADED} if said == "null" else {"_about": "nothing answered"}
+    results = grade(write(tmp_path, data), weights)
     assert list(results) == list(PARTS)
     shown = " ".join(r.output for r in results.values())
     for name in GRADED:
-        assert f"{name} is missing in answers.json" in shown
+        assert f"{name} is {said}" in shown
 
 
 def test_gallery_submission_gets_its_expected_score(
@@ -135,6 +138,8 @@ def test_q3_an_integer_table_is_judged_at_the_coarsest_precision(answers, weight
     assert parts.tolerance(weights, 0).judged_at == weights.coarsest_decimals
     assert parts.tolerance(weights, 2).judged_at is None  # two decimals: atol already accepts
     assert parts.tolerance(weights, 1).atol == pytest.approx(0.05, abs=1e-8)
+    edge = dataclasses.replace(weights, atol=0.05)  # one decimal's half-step is the tolerance
+    assert parts.tolerance(edge, 1) == parts.Tolerance(0.05)
 
 
 def test_q3_a_declared_reading_is_used_and_a_bad_one_is_noted(weights, tmp_path):
@@ -154,6 +159,18 @@ def test_q3_a_declared_reading_is_used_and_a_bad_one_is_noted(weights, tmp_path)
         assert r.score == share * weights.points["q3_v_uniform"]
         if declared == "sideways":
             assert "gridworld.interpretation is the string 'sideways'" in sub.notes[0]
+
+
+@pytest.mark.parametrize(("field", "part"), [("v_star", "q6_v_star"), ("q_star", "q6_q_star")])
+def test_q6_optimal_values_at_another_discount_are_the_gamma_mistake(
+    field, part, weights, tmp_path
+):
+    opt = key.optimal("in", 0.8)
+    table = np.asarray(opt.v if field == "v_star" else opt.q).tolist()
+    data = {"gridworld": {"interpretation": "in", field: table}}
+    r = grade(write(tmp_path, data), weights, only=(part,))[part]
+    assert r.score == pytest.approx(weights.credit["gamma"] * r.max_score), r.output
+    assert "gamma = 0.800" in r.output
 
 
 @pytest.mark.parametrize(
@@ -289,6 +306,15 @@ def test_ec_rms_points_are_judged_within_the_band_and_named_when_outside(
     del table[k.params[1]]  # a whole n left out: each of its graded points is missing
     r = grade(write(tmp_path, {"random_walk": {"n_step_rms": table}}, "u"), weights)
     assert f"n={k.params[1]}, alpha=" in r["ec_n_step_rms"].output.split("Missing: ")[1]
+    # Every point outside: the first five are named, then "..."; the part keeps its name.
+    far = {p: dict.fromkeys(k.alphas, 9.0) for p in k.params}
+    r = grade(write(tmp_path, {"random_walk": {"n_step_rms": far}}, "far"), weights)
+    outside = r["ec_n_step_rms"].output.split("Outside the tolerance: ")[1]
+    assert len(graded) > 5 and len(re.findall(r"n=\d+, alpha=", outside)) == 5
+    assert " ..." in outside and r["ec_n_step_rms"].score == 0
+    assert (
+        r["ec_n_step_rms"].name == grade(write(tmp_path, {}, "none"), weights)["ec_n_step_rms"].name
+    )
 
 
 @pytest.mark.parametrize(

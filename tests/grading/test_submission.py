@@ -61,6 +61,15 @@ def test_an_unreadable_answers_file_is_a_submission_error(tmp_path, text, phrase
     assert sub.error is not None and phrase in sub.error and sub.answers == {}
 
 
+def test_a_reader_failure_other_than_bad_json_names_its_kind(monkeypatch):
+    def out_of_memory(*args, **kwargs):
+        raise MemoryError
+
+    monkeypatch.setattr(json, "loads", out_of_memory)
+    with pytest.raises(AnswerError, match=r"answers.json could not be read.*MemoryError"):
+        parse_json("{}")
+
+
 def test_answers_json_is_read_with_a_size_cap_and_never_through_a_link(tmp_path):
     big = folder_with(tmp_path, b'{"a": "' + b"x" * 2048 + b'"}')
     assert "larger than" in load(big, max_bytes=1024).error
