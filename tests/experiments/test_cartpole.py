@@ -162,6 +162,8 @@ def test_q7_episodes_to_solve_is_the_first_window_at_the_threshold():
         (lambda: cartpole.episodes_to_solve([500.0] * 3, threshold=np.nan), "threshold"),
         (lambda: cartpole.episodes_to_solve([[500.0]]), "frames"),
         (lambda: cartpole.solve_quantile([100, -1], 0.5), r"values\[1\]"),
+        (lambda: cartpole.train(ours_config(), -1), "seed"),
+        (lambda: cartpole.train("ours", 0), "config"),
     ],
 )
 def test_q7_solve_counts_refuse_bad_input_by_name(call, name):

@@ -99,8 +99,9 @@ def test_q3_helpers_refuse_what_is_not_theirs():
     mdp = W.to_mdp(0.9)
     with pytest.raises(ValueError, match="config.*PolicyEvaluationConfig"):
         run(2)
-    with pytest.raises(ValueError, match="world.*Gridworld"):
-        toward_a_policy("w", mdp)
+    for call in (lambda: toward_a_policy("w", mdp), lambda: recursion_terms("w", mdp, 0, 0, 0)):
+        with pytest.raises(ValueError, match="world.*Gridworld"):
+            call()
     with pytest.raises(ValueError, match="^v must"):
         recursion_terms(W, mdp, uniform_policy(mdp), np.zeros(24), (0, 0))
     with pytest.raises(ValueError, match="cell"):

@@ -118,6 +118,10 @@ def test_read_returns_the_declared_value_from_any_part_of_the_results(contract_o
     )
     assert schema.read(results, "gridworld.gamma") == 0.5
     assert schema.read(results, "cartpole.seeds").dtype.kind == "i"
+    g["trajectories"] = [{"start": [0, 1]}, {"start": [2, 3]}]  # a record by its place
+    np.testing.assert_array_equal(schema.read(results, "gridworld.trajectories.1.start"), [2, 3])
+    by_text = schema.declaration("gridworld.trajectories.1.start")  # the place given as text
+    assert by_text == schema.declaration(("gridworld", "trajectories", 1, "start"))
 
 
 @pytest.mark.parametrize(
@@ -126,6 +130,8 @@ def test_read_returns_the_declared_value_from_any_part_of_the_results(contract_o
         (lambda r: r.update(gridworld=[]), r"gridworld: must be an object"),
         (lambda r: r["gridworld"].update(trajectories=[{"start": [0, 1]}, {"end": 1}]),
          r"gridworld\.trajectories\[1\]\.end: not declared"),
+        (lambda r: r["gridworld"]["v_star"][1].__setitem__(0, "x"),  # a nested item, by place
+         r"gridworld\.v_star: .*\[1\]\[0\] is 'x'"),
     ],
 )  # fmt: skip
 def test_a_misplaced_value_is_refused_by_where_it_is(contract_only, edit, phrase):
