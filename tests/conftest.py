@@ -12,6 +12,7 @@ import os
 import re
 import sys
 from collections import defaultdict
+from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, settings
@@ -34,13 +35,25 @@ settings.load_profile("mutation" if "MUTANT_UNDER_TEST" in os.environ else "ci")
 _MUTMUT_SETUP_RUNS = {"", "stats", "fail", "mutant_generation"}
 
 
+_GRADING = Path(__file__).resolve().parent / "grading"
+
+
 def pytest_collection_modifyitems(session, config, items):
-    """Under mutmut, run a mutant's tests fastest first (its run stops at the first failure).
+    """The grader's tests on one xdist worker; under mutmut, a mutant's tests fastest first.
+
+    The grader's contained runs lease a uid from one pool for the whole machine (and end every
+    process of the uid they get), so its tests run one at a time: a test that releases a uid
+    and leases again gets it back, and no test ends another's processes.
+
+    Under mutmut a mutant's run stops at its first failing test, so the fastest go first.
 
     The durations are those mutmut recorded on the unmutated code (its ``stats`` run, held by
     the mutmut process this run was forked from). A test file stays together (its module
     fixtures are built once); files go in the order of their fastest selected test.
     """
+    for item in items:
+        if _GRADING in item.path.parents:
+            item.add_marker(pytest.mark.xdist_group("grading"))
     name = os.environ.get("MUTANT_UNDER_TEST")
     state_module = sys.modules.get("mutmut.state")
     if name is None or name in _MUTMUT_SETUP_RUNS or state_module is None:
