@@ -257,10 +257,12 @@ def test_q3_edges_and_cell_comparisons_by_hand():
     assert edges_below_inward(W, grid)["below_inward"] == 10
     ref = np.zeros((5, 5))
     v = ref + 1.0
-    v[0, 0], v[0, 4], v[2, 2] = -1.0, -1.0, COMPARE_ATOL / 2
+    v[0, 0], v[0, 4], v[2, 2] = -1.0, -1.0, COMPARE_ATOL  # a gap of exactly the tolerance ties
     out = compare_cells(W, v, ref)
     assert out["better"] == 22 and out["worse"] == [[0, 0], [0, 4]] and out["tied"] == [[2, 2]]
     assert out["worse_borders"] == [["A"], ["B"]]  # (0, 0) is next to A, (0, 4) next to B
+    low = Gridworld(a=(2, 1), a_prime=(4, 1))  # A off the top row: (1, 1), (2, 2) border it
+    assert compare_cells(low, -np.eye(5), ref)["worse_borders"] == [[], ["A"], ["A"], [], []]
 
 
 @pytest.mark.parametrize("gamma", [0.3, 0.9, 0.99])
