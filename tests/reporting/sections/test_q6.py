@@ -335,17 +335,16 @@ def test_q6_claims_hold_at_their_edges(gridworld_results, name, edit):
     assert [d["holds"] for d in record["claims"] if d["name"] == name] == [True]
 
 
-def test_q6_claims_judged_against_a_tolerance_record_it(gridworld_results):
+def test_q6_claims_judged_against_a_tolerance_record_it(gridworld_results, recorded):
     tol = gridworld_results["gridworld"]["vi_tol"]
     limits = dict.fromkeys(
         ["q6-vi-pi-agree", "q6-in-place-same-answer", "q6-bold-is-v-star",
          "q6-optimality-equation", "q6-stops-at-the-red-line", "q6-bootstrap-gives-v-star"],
         tol,
     ) | {"q6-error-below-bound": q6.BOUND_ROUNDING}  # fmt: skip
-    record = json.loads(q6.render(gridworld_results)["claims_q6.json"])
-    judged = {d["name"]: d["numbers"] for d in record["claims"]}
+    out = q6.render(gridworld_results)
     for name, limit in limits.items():
-        assert limit in judged[name].values(), name
+        recorded(out, name, limit)
 
 
 def test_q6_the_cycle_claim_records_both_cycles_it_compares(gridworld_results, recorded):
