@@ -7,7 +7,8 @@
   the formulas of the appendix), on which every claim of the appendix holds.
 - ``macros``, ``printed``, ``table_cells``: read a renderer's output back, so that tests compare
   what the report prints with the data, at the printed precision.
-- ``recorded``: a claim's record lists the numbers its predicate compares.
+- ``recorded``: a claim's record lists the numbers its predicate compares; ``decisions``: the
+  decisions of a render's claims record.
 """
 
 from __future__ import annotations
@@ -202,8 +203,7 @@ def assert_recorded(out: dict[str, str], name: str, *values) -> None:
     A value listed twice must be recorded twice: a claim records the numbers its predicate
     compares, not only one of two equal ones.
     """
-    (record,) = [json.loads(t) for f, t in out.items() if f.startswith("claims_")]
-    (numbers,) = [d["numbers"] for d in record["claims"] if d["name"] == name]
+    (numbers,) = [d["numbers"] for d in claim_decisions(out) if d["name"] == name]
     left = list(numbers.values())
     for v in values:
         assert v in left, f"{name}: {v!r} not among the numbers recorded, {numbers}"
@@ -213,6 +213,17 @@ def assert_recorded(out: dict[str, str], name: str, *values) -> None:
 @pytest.fixture(scope="session")
 def recorded():
     return assert_recorded
+
+
+def claim_decisions(out: dict[str, str]) -> list[dict]:
+    """The decisions of a render's one claims record (``claims_<section>.json``), in order."""
+    (record,) = [json.loads(t) for f, t in out.items() if f.startswith("claims_")]
+    return record["claims"]
+
+
+@pytest.fixture(scope="session")
+def decisions():
+    return claim_decisions
 
 
 @pytest.fixture(scope="session")

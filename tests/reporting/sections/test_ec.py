@@ -8,7 +8,6 @@ makes it false stops the render, naming it), every word choice follows the data.
 from __future__ import annotations
 
 import copy
-import json
 import operator
 import re
 from collections.abc import Callable
@@ -199,9 +198,9 @@ def test_ec_every_table_cell_equals_its_datum():
                 np.testing.assert_allclose(cells, want, rtol=0, atol=5e-4 + 1e-12)
 
 
-def test_ec_the_prose_names_every_decision_and_nothing_else():
+def test_ec_the_prose_names_every_decision_and_nothing_else(decisions):
     tex = (paths.REPORT / "sections" / "ec.tex").read_text(encoding="utf-8")
-    record = json.loads(ec.render(fixture())["claims_ec.json"])["claims"]
+    record = decisions(ec.render(fixture()))
     decided = [d["name"] for d in record]
     assert all(d["numbers"] and None not in d["numbers"].values() for d in record)
     required = {d for d in decided if d.startswith("ec-")}

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import copy
-import json
 import re
 
 import numpy as np
@@ -12,10 +11,6 @@ import pytest
 from bellman import paths
 from bellman.reporting.claims import ClaimError, unmatched
 from bellman.reporting.sections import glance
-
-
-def macros(tex: str) -> dict[str, str]:
-    return dict(re.findall(r"\\newcommand\{\\(\w+)\}\{(.*)\}$", tex, flags=re.M))
 
 
 def run(evals: list[list[int]], **hp) -> dict:
@@ -67,7 +62,9 @@ def results() -> dict:
     }
 
 
-def test_glance_the_assignments_setup_comes_first_and_is_worded_from_the_data(results):
+def test_glance_the_assignments_setup_comes_first_and_is_worded_from_the_data(
+    results, macros, decisions
+):
     out = glance.render(results)
     m = macros(out["glance_macros.tex"])
     assert (m["GlanceAssignSeeds"], m["GlanceAssignShortest"]) == ("3", "210")
@@ -80,8 +77,7 @@ def test_glance_the_assignments_setup_comes_first_and_is_worded_from_the_data(re
     tex = (paths.REPORT / "sections" / "glance.tex").read_text()
     item = tex[tex.index(r"\item[Q7") : tex.index(r"\item[Extra")]
     assert item.index("GlanceAssign") < item.index("GlanceCart")  # the assignment's setup leads
-    decisions = json.loads(out["claims_glance.json"])["claims"]
-    assert unmatched(decisions, item) == ([], [])
+    assert unmatched(decisions(out), item) == ([], [])
 
 
 def test_glance_a_literal_tip_that_meets_the_bar_everywhere_stops_the_build(results):
@@ -121,7 +117,7 @@ def test_glance_the_chain_line_is_checked(results):
         glance.render(results)
 
 
-def test_glance_every_conv_and_glance_macro_of_the_report_is_rendered(results):
+def test_glance_every_conv_and_glance_macro_of_the_report_is_rendered(results, macros):
     defined = macros(glance.render(results)["glance_macros.tex"])
     tex = "".join(p.read_text() for p in sorted((paths.REPORT / "sections").glob("*.tex")))
     used = set(re.findall(r"\\((?:Conv|Glance)[A-Za-z]+)", tex))

@@ -6,7 +6,6 @@ follow the data.
 
 from __future__ import annotations
 
-import json
 import re
 
 import numpy as np
@@ -270,15 +269,15 @@ def test_q3_compared_numbers_are_printed_alike(gridworld_results, macros, digits
         assert digits(m[a]) == digits(m[b]), (a, b)
 
 
-def test_q3_render_decides_exactly_the_claims_the_prose_names(gridworld_results, prose):
-    record = json.loads(q3.render(gridworld_results)["claims_q3.json"])
+def test_q3_render_decides_exactly_the_claims_the_prose_names(gridworld_results, prose, decisions):
+    record = decisions(q3.render(gridworld_results))
     named, tex = prose("q3")
-    required = {d["name"] for d in record["claims"] if d["kind"] == "require"}
-    words = {d["name"] for d in record["claims"] if d["kind"] == "choose"}
+    required = {d["name"] for d in record if d["kind"] == "require"}
+    words = {d["name"] for d in record if d["kind"] == "choose"}
     assert required == named
     assert all(f"\\{w}" in tex for w in words)
-    assert all(d["holds"] for d in record["claims"])
-    assert all(v is not None for d in record["claims"] for v in d["numbers"].values())
+    assert all(d["holds"] for d in record)
+    assert all(v is not None for d in record for v in d["numbers"].values())
 
 
 def _set(path, value):
@@ -371,9 +370,9 @@ EDGES = [
 ]
 
 
-def test_q3_every_claim_has_a_flip(gridworld_results):
-    record = json.loads(q3.render(gridworld_results)["claims_q3.json"])
-    assert set(FLIPS) == {d["name"] for d in record["claims"] if d["kind"] == "require"}
+def test_q3_every_claim_has_a_flip(gridworld_results, decisions):
+    record = decisions(q3.render(gridworld_results))
+    assert set(FLIPS) == {d["name"] for d in record if d["kind"] == "require"}
 
 
 @pytest.mark.parametrize(("name", "edit"), [*sorted(FLIPS.items()), *EDGES])
@@ -394,14 +393,14 @@ def test_q3_claims_record_the_numbers_they_compare(gridworld_results, recorded):
     recorded(out, "q3-hand-greedy-tie-best", g["best_mean_policies"], *means)
 
 
-def test_q3_words_follow_the_data(gridworld_results, macros):
+def test_q3_words_follow_the_data(gridworld_results, macros, decisions):
     cols = gridworld_results["gridworld"]["policy_comparison"]["toward_a"]
     cols["columns_first_reaching"] = {"A": [0, 1, 2, 3], "B": [4], "none": []}
     cols["states_above_uniform"] = 24
     out = q3.render(gridworld_results)
     m = macros(out["q3_macros.tex"])
     assert (m["QThreeHandBColumnsWord"], m["QThreeHandAboveWords"]) == ("column", "24")
-    words = [d for d in json.loads(out["claims_q3.json"])["claims"] if d["kind"] == "choose"]
+    words = [d for d in decisions(out) if d["kind"] == "choose"]
     assert len(words) == 2 and not any(d["holds"] for d in words)
 
 

@@ -5,7 +5,6 @@ Every claim is decided by name and refuses the build when the data contradict it
 
 from __future__ import annotations
 
-import json
 import re
 
 import numpy as np
@@ -160,11 +159,11 @@ def test_q6_trajectory_and_closed_form_tables_print_their_data(gridworld_results
                 printed(c, x, f"{interp} {name}")
 
 
-def test_q6_render_decides_exactly_the_claims_the_prose_names(gridworld_results, prose):
-    record = json.loads(q6.render(gridworld_results)["claims_q6.json"])
-    assert {d["name"] for d in record["claims"]} == prose("q6")[0]
-    assert all(d["holds"] and d["kind"] == "require" for d in record["claims"])
-    assert all(v is not None for d in record["claims"] for v in d["numbers"].values())
+def test_q6_render_decides_exactly_the_claims_the_prose_names(gridworld_results, prose, decisions):
+    record = decisions(q6.render(gridworld_results))
+    assert {d["name"] for d in record} == prose("q6")[0]
+    assert all(d["holds"] and d["kind"] == "require" for d in record)
+    assert all(v is not None for d in record for v in d["numbers"].values())
 
 
 def _set(path, value):
@@ -243,9 +242,8 @@ EDGES = [
 ]  # fmt: skip
 
 
-def test_q6_every_claim_has_a_flip(gridworld_results):
-    record = json.loads(q6.render(gridworld_results)["claims_q6.json"])
-    assert set(FLIPS) == {d["name"] for d in record["claims"]}
+def test_q6_every_claim_has_a_flip(gridworld_results, decisions):
+    assert set(FLIPS) == {d["name"] for d in decisions(q6.render(gridworld_results))}
 
 
 @pytest.mark.parametrize(("name", "edit"), [*sorted(FLIPS.items()), *EDGES])
@@ -329,10 +327,10 @@ HOLDS_AT_EDGES = [
 
 
 @pytest.mark.parametrize(("name", "edit"), HOLDS_AT_EDGES)
-def test_q6_claims_hold_at_their_edges(gridworld_results, name, edit):
+def test_q6_claims_hold_at_their_edges(gridworld_results, name, edit, decisions):
     edit(gridworld_results)
-    record = json.loads(q6.render(gridworld_results)["claims_q6.json"])
-    assert [d["holds"] for d in record["claims"] if d["name"] == name] == [True]
+    record = decisions(q6.render(gridworld_results))
+    assert [d["holds"] for d in record if d["name"] == name] == [True]
 
 
 def test_q6_claims_judged_against_a_tolerance_record_it(gridworld_results, recorded):

@@ -119,13 +119,12 @@ def test_q7_the_table_shows_q_star_q_and_q_without_exploration():
     assert len(body) == 5
 
 
-def test_q7_the_prose_names_every_decision():
+def test_q7_the_prose_names_every_decision(decisions):
     tex = "".join(
         (paths.REPORT / "sections" / f).read_text(encoding="utf-8")
         for f in ("q7.tex", "conventions.tex")
     )
-    record = q7.render(fixture())["claims_q7.json"]
-    decided = set(re.findall(r'"name": "([^"]+)"', record))
+    decided = {d["name"] for d in decisions(q7.render(fixture()))}
     assert decided == {n for n in prose_claims(tex) if n.startswith("q7-chain-")} == set(FLIPS)
     used = set(re.findall(r"\\(QSevenChain[A-Za-z]+)", tex))
     assert used <= set(macros(fixture()))
@@ -166,7 +165,7 @@ def test_q7_every_claim_flips(claim, change):
     assert err.value.claim == claim
 
 
-def test_q7_claims_hold_at_their_edges():
+def test_q7_claims_hold_at_their_edges(decisions):
     """Power 1 and 1/2 < p; a level reached on the last episode; a reward of 0."""
     results = fixture()
     chain = results["chain"]
@@ -174,7 +173,7 @@ def test_q7_claims_hold_at_their_edges():
     edit("q_error_per_episode", value=[10.0, 0.5, 5e-3, 5e-3, 5e-7])(chain)
     edit("episodes_to_error", "1e-06", value=5)(chain)
     edit("config", "left_reward", value=0.0)(chain)
-    assert q7.render(results)["claims_q7.json"].count('"holds": true') == len(FLIPS)
+    assert [d["holds"] for d in decisions(q7.render(results))] == [True] * len(FLIPS)
 
 
 def test_q7_a_missing_or_ill_typed_key_is_named():

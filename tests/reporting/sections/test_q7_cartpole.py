@@ -14,10 +14,6 @@ from bellman.reporting.claims import ClaimError, prose_claims, unmatched
 from bellman.reporting.sections import q7_cartpole
 
 
-def macros(tex: str) -> dict[str, str]:
-    return dict(re.findall(r"\\newcommand\{\\(\w+)\}\{(.*)\}$", tex, flags=re.M))
-
-
 @pytest.fixture(scope="module")
 def results() -> dict:
     study = cartpole_study.CartPoleStudy(
@@ -38,18 +34,19 @@ def prose() -> str:
     return tex[tex.index(r"\subsection{(ii)") :]
 
 
-def test_q7_every_macro_of_the_prose_is_rendered_and_every_claim_is_named(results):
+def test_q7_every_macro_of_the_prose_is_rendered_and_every_claim_is_named(
+    results, macros, decisions
+):
     out = q7_cartpole.render(results)
     defined = macros(out["q7_cartpole_macros.tex"])
     used = set(re.findall(r"\\(QSeven(?!Chain)[A-Za-z]+)", prose()))
     assert used <= set(defined)
-    decisions = json.loads(out["claims_q7_cartpole.json"])["claims"]
-    undecided, unnamed = unmatched(decisions, prose())
-    assert (undecided, unnamed) == ([], [])
-    assert {n for n in prose_claims(prose())} <= {d["name"] for d in decisions}
+    decided = decisions(out)
+    assert unmatched(decided, prose()) == ([], [])
+    assert {n for n in prose_claims(prose())} <= {d["name"] for d in decided}
 
 
-def test_q7_macros_read_back_to_the_study(results):
+def test_q7_macros_read_back_to_the_study(results, macros):
     results = copy.deepcopy(results)
     cp = results["cartpole"]
     cp["path"]["rows"][1]["change"]["seeds_meeting_bar"] = -2  # a step that loses agents
@@ -107,7 +104,7 @@ def test_q7_tables_show_the_data(results):
     assert search.count(r"\textbf{(chosen)}") == 1
 
 
-def test_q7_the_verdict_and_the_failing_seeds_follow_the_evaluation(results):
+def test_q7_the_verdict_and_the_failing_seeds_follow_the_evaluation(results, macros):
     r = copy.deepcopy(results)
     st = r["cartpole"]["assignment_setup"]["stats"]
     st.update(seeds_meeting_bar=3, every_seed_meets_bar=False, failing_seeds=[2])
@@ -121,7 +118,7 @@ def test_q7_the_verdict_and_the_failing_seeds_follow_the_evaluation(results):
         assert good["QSevenAsgFailing"] == ""
 
 
-def test_q7_collapses_are_described_from_the_data(results):
+def test_q7_collapses_are_described_from_the_data(results, macros):
     r = copy.deepcopy(results)
     a = r["cartpole"]["assignment_setup"]
     big = {"seed": 3, "collapsed": True, "peak": 421.0, "peak_episode": 900}
@@ -160,7 +157,7 @@ def test_q7_a_claim_the_data_contradict_stops_the_build(results, spoil, claim):
         q7_cartpole.render(r)
 
 
-def test_q7_word_choices_follow_their_data(results):
+def test_q7_word_choices_follow_their_data(results, macros):
     def words(ours_median, public_median, twin_all_500):
         r = copy.deepcopy(results)
         cp = r["cartpole"]
@@ -177,7 +174,7 @@ def test_q7_word_choices_follow_their_data(results):
     assert words(None, 100.0, 0)[:2] == ("no fewer", "no fewer")
 
 
-def test_q7_our_grid_is_fastest_only_by_more_than_the_tie_tolerance(results):
+def test_q7_our_grid_is_fastest_only_by_more_than_the_tie_tolerance(results, macros):
     tol = q7_cartpole.SENS_TIE_EPISODES
     r = copy.deepcopy(results)
     sens = r["cartpole"]["sensitivity"]["mirror"]

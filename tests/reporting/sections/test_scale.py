@@ -113,12 +113,12 @@ def test_scale_table_prints_every_row(scale_results, cells, printed):
         assert row[8].endswith("$^\\dagger$") != d["dense_run"]
 
 
-def test_scale_render_decides_exactly_the_claims_the_prose_names(scale_results, prose):
-    record = json.loads(scale.render(scale_results)["claims_scale.json"])
+def test_scale_render_decides_exactly_the_claims_the_prose_names(scale_results, prose, decisions):
+    record = decisions(scale.render(scale_results))
     named, tex = prose("appendix")
-    assert {d["name"] for d in record["claims"] if d["kind"] == "require"} == named
-    assert "\\ScaleLUOrderWords" in tex and all(d["holds"] for d in record["claims"])
-    assert all(v is not None for d in record["claims"] for v in d["numbers"].values())
+    assert {d["name"] for d in record if d["kind"] == "require"} == named
+    assert "\\ScaleLUOrderWords" in tex and all(d["holds"] for d in record)
+    assert all(v is not None for d in record for v in d["numbers"].values())
 
 
 def _row(i, key, value):
@@ -149,9 +149,9 @@ FLIPS = {
 }
 
 
-def test_scale_every_claim_has_a_flip(scale_results):
-    record = json.loads(scale.render(scale_results)["claims_scale.json"])
-    assert set(FLIPS) == {d["name"] for d in record["claims"] if d["kind"] == "require"}
+def test_scale_every_claim_has_a_flip(scale_results, decisions):
+    record = decisions(scale.render(scale_results))
+    assert set(FLIPS) == {d["name"] for d in record if d["kind"] == "require"}
 
 
 @pytest.mark.parametrize("name", sorted(FLIPS))
