@@ -95,6 +95,10 @@ PUBLIC_FIELDS = ("Seeds", "MeetBar", "AllFiveHundred", "Solved", "SolveMedian")
 PATH_FIELDS = ("MeetBar", "AllFiveHundred", "SolveMedian")
 
 
+#: A text column set ragged right (a justified narrow column stretches its spaces).
+RAGGED = r">{\raggedright\arraybackslash}"
+
+
 def _hyper_table(columns: list[tuple[str, dict[str, Any]]]) -> str:
     rows = [
         [r"bins ($x\times\dot x\times\theta\times\dot\theta$)"]
@@ -115,18 +119,19 @@ def _hyper_table(columns: list[tuple[str, dict[str, Any]]]) -> str:
         ],
     ]
     width = f"{0.8 / len(columns):.3f}"
-    align = "p{0.17\\linewidth}" + f"p{{{width}\\linewidth}}" * len(columns)
+    align = f"{RAGGED}p{{0.17\\linewidth}}" + f"{RAGGED}p{{{width}\\linewidth}}" * len(columns)
     return tabular([""] + [name for name, _ in columns], rows, align=align)
 
 
+#: The path's and the comparison's column heads (``\\headstack`` of main.tex: two lines).
 HEADER = [
-    "agents ${\\ge}$bar in every eval.",
-    "all $500$",
-    "eval.\\ min",
-    "first ${\\ge}$bar (median)",
+    "\\headstack{agents ${\\ge}$bar}{in every eval.}",
+    "\\headstack{all}{$500$}",
+    "\\headstack{eval.}{min}",
+    "\\headstack{first ${\\ge}$bar}{(median)}",
     "solved",
-    "episodes to solve (median)",
-    "env.\\ steps to solve (median)",
+    "\\headstack{episodes to}{solve (median)}",
+    "\\headstack{env.\\ steps to}{solve (median)}",
     "collapses",
 ]
 
@@ -151,7 +156,7 @@ def _path_table(path: dict[str, Any]) -> str:
         [str(k), escape(row["what"]) if k == 0 else f"+ {escape(row['what'])}"] + _cells(row)
         for k, row in enumerate(path["rows"])
     ]
-    return tabular(["", "setup"] + HEADER, rows, align="rp{0.26\\linewidth}ccrrrrrr")
+    return tabular(["", "setup"] + HEADER, rows, align=f"r{RAGGED}p{{0.26\\linewidth}}ccrrrrrr")
 
 
 def _compare_table(cp: dict[str, Any]) -> str:
@@ -164,7 +169,7 @@ def _compare_table(cp: dict[str, Any]) -> str:
     for key in cp["public_order"]:
         src = cp["public"][key]["source"]
         rows.append([f"{escape(src['author'])} (re-implemented)"] + _cells(cp["public"][key]))
-    return tabular(["setup"] + HEADER, rows, align="p{0.25\\linewidth}ccrrrrrr")
+    return tabular(["setup"] + HEADER, rows, align=f"{RAGGED}p{{0.25\\linewidth}}ccrrrrrr")
 
 
 def _search_table(search: dict[str, Any]) -> str:
