@@ -189,6 +189,16 @@ def test_build_tex_refuses_an_unused_family_or_an_undefined_macro(project, secti
     assert not paths.GENERATED.exists()
 
 
+def test_an_unused_macro_family_is_named_with_its_site_else_the_file_defining_it():
+    files = {"q3.tex": "\\newcommand{\\QThreeA}{1}", "q6.tex": "\\newcommand{\\QSixB}{2}"}
+    with pytest.raises(ResultsError, match="nothing uses") as err:
+        build.check_macros_used(files, "no macros here")
+    assert "QThreeA (q3.tex)" in str(err.value) and "QSixB (q6.tex)" in str(err.value)
+    with pytest.raises(ResultsError, match=r"QThreeA \(q3\.py:7\)") as err:
+        build.check_macros_used(files, "$\\QSixB$", {"QThreeA": "q3.py:7"})
+    assert "QSixB" not in str(err.value)
+
+
 def test_a_renderer_error_names_the_file_and_the_key_it_read(project, sections):
     paths.RESULTS.write_text(json.dumps({"g": {"a": 1.0, "b": True}}))
     with pytest.raises(ResultsError, match=r"results\.json: section renderer q3 failed at key "
