@@ -111,6 +111,19 @@ def test_a_view_names_the_file_and_the_full_key_of_what_is_missing():
         load_json(3)
 
 
+def test_lookup_accepts_exactly_the_values_of_the_kind_asked_for():
+    values = {"number": 1.5, "int": 2, "bool": True, "str": "s", "dict": {"a": 1}, "list": [1]}
+    accepted = {kind: {kind} for kind in values} | {"number": {"number", "int"}}
+    data = view(values, "r.json")
+    for kind, wanted in accepted.items():
+        for name in values:
+            if name in wanted:
+                assert lookup(data, name, kind) == values[name]
+            else:
+                with pytest.raises(ResultsError, match=f"'{name}' must be"):
+                    lookup(data, name, kind)
+
+
 def test_lookup_returns_typed_values_and_names_the_key_of_a_bad_one():
     data = view({"g": {"v": [[1, 2], [3, 4]], "n": 2, "f": True, "d": {"0.9": 1.5}}}, "r.json")
     np.testing.assert_array_equal(lookup(data, "g.v", shape=(2, None)), [[1.0, 2.0], [3.0, 4.0]])
