@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import importlib.util
 import json
 import math
 import os
@@ -16,6 +17,7 @@ import pytest
 from bellman import paths, schema
 from bellman.reporting.results import MissingResultError, ResultsError, view
 from bellman.schema.__main__ import main
+from bellman.schema.doc import section_markdown
 
 
 def _sample(entry: schema.Entry, dim_len: int = 2):
@@ -155,6 +157,40 @@ def test_a_contract_key_must_be_a_plain_key_and_graded_keys_are_contract_keys():
     with pytest.raises(ValueError, match="contract key too"):
         schema.Entry("gridworld.v_x", "float", graded=True)
     assert set(schema.graded_keys()) <= set(schema.contract_keys())
+
+
+@pytest.mark.parametrize(
+    ("key", "parts"),
+    [("a", ["a"]), ("a.b[].c", ["a", "b", "[]", "c"]), ("a[].b[]", ["a", "[]", "b", "[]"])],
+)
+def test_a_key_splits_into_its_names_with_each_list_of_records_marked(key, parts):
+    assert schema.segments(key) == parts
+    with pytest.raises(ValueError, match="empty segment"):
+        schema.segments(key + "..x")
+
+
+def test_the_doc_command_prints_the_answer_key_page(capsys):
+    page = (paths.ROOT / "docs" / "answer-key.md").read_text(encoding="utf-8")
+    assert main(["doc"]) == 0
+    assert capsys.readouterr().out == page, "run: python -m bellman.schema doc > docs/answer-key.md"
+
+
+@pytest.fixture(scope="module")
+def declared_afresh() -> list[schema.Section]:
+    """Each section's declaration run again, in new module objects beside the imported ones."""
+    fresh = []
+    for name in schema.SECTIONS:
+        spec = importlib.util.find_spec(f"bellman.schema.{name}")
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        fresh.append(module.SECTION)
+    return fresh
+
+
+def test_the_answer_key_page_documents_each_section_as_declared(declared_afresh):
+    page = (paths.ROOT / "docs" / "answer-key.md").read_text(encoding="utf-8")
+    for section in declared_afresh:
+        assert section_markdown(section) in page, section.name
 
 
 def _cli(*args: str) -> subprocess.CompletedProcess:
