@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import tomllib
 
 import pytest
@@ -49,6 +50,17 @@ def test_entries_added_later_take_their_defaults(tmp_path):
     assert w.total == sum(w.points[p] for p in PARTS) == 80
 
 
+def _set(section, name, text):
+    """The shipped weights with ``[section] name`` set to ``text`` (TOML)."""
+    lines, where = WEIGHTS.read_text().splitlines(), None
+    for i, line in enumerate(lines):
+        if line.startswith("["):
+            where = line.strip("[] ")
+        elif where == section and line.split("=")[0].strip() == name:
+            lines[i] = f"{name} = {text}"
+    return "\n".join(lines) + "\n"
+
+
 def _entries():
     table = tomllib.loads(WEIGHTS.read_text())
     return [(s, k) for s, keys in table.items() for k, v in keys.items() if not isinstance(v, dict)]
@@ -56,13 +68,33 @@ def _entries():
 
 @pytest.mark.parametrize(("section", "name"), _entries())
 def test_every_entry_that_is_not_a_number_is_named_with_its_section(section, name, tmp_path):
-    lines, where = WEIGHTS.read_text().splitlines(), None
-    for i, line in enumerate(lines):
-        if line.startswith("["):
-            where = line.strip("[] ")
-        elif where == section and line.split("=")[0].strip() == name:
-            lines[i] = f"{name} = true"
     bad = tmp_path / "w.toml"
-    bad.write_text("\n".join(lines) + "\n")
+    bad.write_text(_set(section, name, "true"))
     with pytest.raises(ValueError, match=rf"^{section}\.{name} must be a number"):
         load_weights(bad)
+
+
+@pytest.mark.parametrize(
+    ("section", "name", "low", "high"),
+    [
+        ("cartpole", "episodes", 1, 10_000),
+        ("cartpole", "frames", 1, 500),
+        ("cartpole", "seed_base", 0, 2**31),
+        ("cartpole", "time_limit_seconds", 1, 86_400),
+        ("cartpole", "call_time_limit_seconds", 0.01, 600),
+        ("cartpole", "memory_limit_mb", 64, 1 << 20),
+        ("limits", "answers_mb", 0.01, 1024),
+        ("limits", "folder_mb", 0.01, 1 << 16),
+    ],
+)
+def test_a_limit_is_accepted_at_its_bounds_and_refused_just_past_them(
+    tmp_path, section, name, low, high
+):
+    path = tmp_path / "w.toml"
+    for ok in (low, high):
+        path.write_text(_set(section, name, repr(ok)))
+        assert getattr(load_weights(path), name) == ok
+    for bad in (math.nextafter(low, -math.inf), math.nextafter(high, math.inf)):
+        path.write_text(_set(section, name, repr(bad)))
+        with pytest.raises(ValueError, match=rf"^{section}\.{name} must lie in"):
+            load_weights(path)

@@ -33,7 +33,12 @@ def test_grade_and_grade_all_use_the_folder_the_output_and_the_weights(
     assert "submission: alice" in capsys.readouterr().out
     args = ["grade-all", str(tmp_path / "subs"), "--out-dir", str(tmp_path / "all")]
     assert cli.main([*args, "--weights", str(weights_file)]) == 0
-    assert (tmp_path / "all" / "scores.csv").read_text().splitlines()[1] == "alice,7.0,82.0,"
+    scores = tmp_path / "all" / "scores.csv"
+    table = scores.read_text().splitlines()
+    assert table[1] == "alice,7.0,82.0,"
+    printed = capsys.readouterr().out.splitlines()  # the table, then where it went
+    start = printed.index(table[0])
+    assert printed[start:] == [*table, f"wrote {scores}"]
     assert json.loads((tmp_path / "all" / "alice" / "results.json").read_text())["score"] == 7
 
 
