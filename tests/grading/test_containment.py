@@ -251,6 +251,33 @@ def test_every_process_of_a_uid_is_killed_and_its_files_removed(tmp_path):
         lease.release()
 
 
+def test_removing_a_users_files_removes_its_links_without_following_them(tmp_path):
+    shared, outside = tmp_path / "shared", tmp_path / "outside.txt"
+    shared.mkdir()
+    outside.write_text("kept")
+    os.symlink(outside, shared / "link")
+    os.symlink(tmp_path / "nothing", shared / "dangling")
+    assert containment.remove_files_of(os.getuid(), (str(shared),)) == 2
+    assert list(shared.iterdir()) == [] and outside.read_text() == "kept"
+
+
+@LINUX
+def test_a_grader_that_adopted_orphans_before_a_run_still_does_after_it(tmp_path):
+    """The process-group level restores the subreaper setting it found, here on."""
+    libc = ctypes.CDLL(None)
+    flag = ctypes.c_int(-1)
+    box = containment.Box(tmp_path, "process-group", containment.Limits(20, 2048))
+    libc.prctl(36, 1, 0, 0, 0)  # PR_SET_CHILD_SUBREAPER
+    try:
+        with open(os.devnull, "wb") as null:
+            box.start(null.fileno(), null.fileno(), null.fileno())
+            box.end()
+        libc.prctl(37, ctypes.byref(flag), 0, 0, 0)  # PR_GET_CHILD_SUBREAPER
+    finally:
+        libc.prctl(36, 0, 0, 0, 0)
+    assert flag.value == 1
+
+
 @ROOT_ONLY
 def test_a_uid_is_leased_to_one_run_at_a_time():
     first = containment.UidLease()
@@ -358,11 +385,15 @@ def test_a_level_whose_tools_are_missing_names_them(monkeypatch, tmp_path):
     assert containment.try_level("process-group").startswith("the runner did not start")
 
 
-def test_without_root_or_user_namespaces_the_process_group_is_chosen(monkeypatch):
+@pytest.mark.parametrize(
+    ("root", "chosen", "refused"),
+    [(False, "process-group", "user-namespaces"), (True, "unprivileged-user", "namespaces")],
+)
+def test_where_namespaces_are_refused_the_next_level_is_chosen(root, chosen, refused, monkeypatch):
     monkeypatch.delenv(containment.ENV_LEVEL, raising=False)
-    monkeypatch.setattr(containment, "is_root", lambda: False)
+    monkeypatch.setattr(containment, "is_root", lambda: root)
     monkeypatch.setattr(containment, "probe", lambda lv: "refused" if "namespaces" in lv else None)
-    assert containment.choose() == ("process-group", ["user-namespaces: refused"])
+    assert containment.choose() == (chosen, [f"{refused}: refused"])
 
 
 @ROOT_ONLY
