@@ -24,6 +24,7 @@ def test_the_eight_symmetries_are_distinct_and_each_undoes_a_named_mistake():
     assert [c for _, c, _ in diagnose.SYMMETRIES].count(None) == 1  # the identity only
 
 
+@pytest.mark.filterwarnings("error")  # a warning of the search would reach the grader's log
 @pytest.mark.parametrize("gamma", [0.8, 0.95, 0.99])
 def test_q3_a_discount_other_than_0_9_is_found(gamma, weights):
     answer = np.asarray(key.grid_values("in", "uniform", gamma))
@@ -89,7 +90,8 @@ def test_off_entries_names_the_cells_but_no_number_of_the_key(weights):
         answer[r, c] += 1.0
     text = diagnose.off_entries(answer, ref, weights.atol)
     assert text.startswith("3 of 25 entries differ from the key by more than 0.0051")
-    assert "[0][1], [2][3], [4][4]" in text
+    listed = ", ".join(f"[{r}][{c}]" for r, c in cells)
+    assert text.endswith(f"({listed})")  # every cell off, and nothing else
     assert not any(f"{v:.2f}" in text for v in ref.ravel())
     many = diagnose.off_entries(ref + 1, ref, weights.atol)
     assert many.count("][") == 6 and many.endswith(" ...)")
