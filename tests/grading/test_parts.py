@@ -318,6 +318,24 @@ def test_ec_rms_points_are_judged_within_the_band_and_named_when_outside(
 
 
 @pytest.mark.parametrize(
+    ("curve", "param", "params"),
+    [("n_step_rms", "n", ("1", "2")), ("lambda_return_rms", "lambda", ("0", "0.4"))],
+)
+def test_ec_rms_points_left_out_are_named_by_the_curves_parameter(
+    curve, param, params, monkeypatch, weights, tmp_path
+):
+    """As docs/submission.md keys the curves: by n (n-step TD) and by lambda (lambda-return)."""
+    alphas = ("0", "0.1")
+    ref = key.RMSKey(params, alphas, np.full((2, 2), 0.3), np.full((2, 2), 0.1), 100)
+    monkeypatch.setattr(key, "random_walk_rms", lambda: {curve: ref})
+    table = {params[0]: dict.fromkeys(alphas, 0.3125)}  # the second parameter's points left out
+    part = f"ec_{curve}"
+    r = grade(write(tmp_path, {"random_walk": {curve: table}}), weights, only=(part,))[part]
+    named = re.findall(r"(\w+)=([\d.]+), alpha=(\d+(?:\.\d+)?)", r.output.split("Missing: ")[1])
+    assert named == [(param, params[1], a) for a in alphas]
+
+
+@pytest.mark.parametrize(
     ("frames", "share"),
     [((500,) * 5, 1.0), ((200, 199, 500, 9, 200), 0.6), ((199,) * 5, 0.0)],
 )
