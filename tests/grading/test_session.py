@@ -198,6 +198,16 @@ def test_a_folder_too_large_is_copied_in_part_and_says_so(tmp_path):
     assert "the folder was copied only in part: its files hold more than 1 MB" in note
 
 
+def test_the_copy_keeps_the_eight_levels_of_folders_the_docs_allow_and_no_more(tmp_path):
+    folder = tmp_path / "sub"
+    levels = [f"d{i}" for i in range(1, 10)]
+    (folder / Path(*levels)).mkdir(parents=True)
+    assert session.grade_folder(folder, tmp_path / "r.json", echo=lambda s: None) == 0
+    notes = json.loads((tmp_path / "r.json").read_text())["output"].split("\n")
+    deep = [n for n in notes if "nested deeper" in n]
+    assert len(deep) == 1 and deep[0].startswith("/".join(levels) + "/ ")  # the ninth only
+
+
 def test_an_empty_batch_is_an_error_that_says_so(tmp_path):
     lines = []
     assert session.grade_all(tmp_path, tmp_path / "out", echo=lines.append) == 2
