@@ -73,7 +73,10 @@ def test_valid_replies_are_read_back_in_order_however_they_are_split(replies):
     [
         (b'{"status": "ok", "frames": [20000]}', "a frame of"),
         (struct.pack(">I", 0), "a frame of 0 bytes"),
-        (struct.pack(">I", 2 + MAX_TEXT) + b"E" * (2 + MAX_TEXT), "a frame of"),
+        (
+            struct.pack(">I", 2 + MAX_TEXT),
+            f"a frame of {2 + MAX_TEXT} bytes",
+        ),  # on its length alone
         (frame(b"Z"), "unknown kind"),
         (frame(b"A\x02"), "the action byte 2"),
         (frame(b"A"), "kind A with 0 bytes"),
