@@ -74,19 +74,20 @@ def test_every_entry_that_is_not_a_number_is_named_with_its_section(section, nam
         load_weights(bad)
 
 
-@pytest.mark.parametrize(
-    ("section", "name", "low", "high"),
-    [
-        ("cartpole", "episodes", 1, 10_000),
-        ("cartpole", "frames", 1, 500),
-        ("cartpole", "seed_base", 0, 2**31),
-        ("cartpole", "time_limit_seconds", 1, 86_400),
-        ("cartpole", "call_time_limit_seconds", 0.01, 600),
-        ("cartpole", "memory_limit_mb", 64, 1 << 20),
-        ("limits", "answers_mb", 0.01, 1024),
-        ("limits", "folder_mb", 0.01, 1 << 16),
-    ],
-)
+def _documented_ranges():
+    """``(section, name, low, high)`` of each ``# allowed: low to high`` of the shipped file."""
+    out, where = [], None
+    for line in WEIGHTS.read_text().splitlines():
+        if line.startswith("["):
+            where = line.strip("[] ")
+        elif "# allowed:" in line:
+            ends = line.split("# allowed:")[1].replace("_", "").split("to")
+            low, high = (float(x) if "." in x else int(x) for x in ends)
+            out.append((where, line.split("=")[0].strip(), low, high))
+    return out
+
+
+@pytest.mark.parametrize(("section", "name", "low", "high"), _documented_ranges())
 def test_a_limit_is_accepted_at_its_bounds_and_refused_just_past_them(
     tmp_path, section, name, low, high
 ):

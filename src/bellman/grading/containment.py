@@ -265,7 +265,6 @@ class Box:
     proc: subprocess.Popen | None = None
     init_pid: int | None = None
     ns: str | None = None
-    _started: float = field(default=0.0)
     _killed: set[int] = field(default_factory=set)
     _t0: int | None = None
     _was_subreaper: bool | None = None
@@ -340,7 +339,6 @@ class Box:
             cmd = [shutil.which("unshare") or "unshare", *ns, *cmd]
         elif LINUX and self.level == "process-group":
             self._was_subreaper = _subreaper(True)
-        self._started = time.monotonic()
         self.proc = subprocess.Popen(
             cmd,
             cwd=self.tmp,
