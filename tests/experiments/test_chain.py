@@ -71,10 +71,11 @@ def test_q7_chain_summaries_read_off_the_runs(study):
     assert out["steps"] == res.explore.visits.sum() and out["config"] == SHORT.to_dict()
 
 
-def test_q7_chain_to_dict_keys_are_the_results_schemas(study):
+def test_q7_chain_to_dict_keys_are_the_results_schemas(study, undeclared):
     out = json.loads(dumps_json(study[1]))
     for key in out:  # each declared, its value as declared
         schema.read({"chain": out}, f"chain.{key}")
+    assert undeclared(out, "chain") == []  # the config's keys and every other nested one too
     assert {k.split(".")[1] for k in schema.contract_keys() if k.startswith("chain.")} <= set(out)
 
 

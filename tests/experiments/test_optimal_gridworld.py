@@ -22,6 +22,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
+from bellman import schema
 from bellman.envs.gridworld import ACTIONS, Gridworld
 from bellman.experiments.optimal_gridworld import (
     RATIO_FLOOR,
@@ -227,7 +228,11 @@ def test_q6_bound_record_by_hand():
     assert out["initial_error_cells"] == [[0, 0], [1, 0]]  # |v*| = 8 at states 0 and 2 (n = 2)
 
 
-def test_q6_fragment_records_what_the_report_reads(result, fragment):
+def test_q6_fragment_records_what_the_report_reads(result, fragment, undeclared):
+    assert undeclared(fragment, "gridworld") == []
+    for key in fragment:  # each value as results.json declares it
+        schema.read({"gridworld": fragment}, f"gridworld.{key}")
+    assert fragment["vi_errors"] == fragment["vi_errors_by_gamma"][repr(result.config.gamma)]
     for g, errors in result.vi_errors_by_gamma.items():
         key, residuals = repr(g), result.vi_residuals_by_gamma[g]
         v = policy_iteration(Gridworld().to_mdp(g)).values

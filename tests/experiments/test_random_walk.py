@@ -80,9 +80,10 @@ def test_ec_run_equals_the_one_episode_algorithms():
     assert_allclose(out["n_step_rms"]["3"]["0"], np.sqrt(np.mean(truth**2)), rtol=1e-12)
 
 
-def test_ec_to_dict_reads_its_numbers_off_the_curves():
+def test_ec_to_dict_reads_its_numbers_off_the_curves(undeclared):
     """Best step sizes, best n and lambda, shared step sizes, the Monte Carlo gap, closed forms."""
     res, out = small()
+    assert undeclared(out, "random_walk") == []
     alphas = np.array(SMALL.alphas)
     for table, best, params in (
         ("n_step_rms", "n_step_best", SMALL.ns),
@@ -169,9 +170,10 @@ def test_ec_start_returns_match_the_returns_written_out(rng, gamma):
             assert_allclose(Gl[b, j], want, rtol=1e-12, atol=1e-12)
 
 
-def test_ec_bias_variance_tables_and_what_they_record():
+def test_ec_bias_variance_tables_and_what_they_record(undeclared):
     """The summary of each table, its least points, and the true estimate's zero bias."""
     res, out = bias_variance()
+    assert undeclared(out, "random_walk", "bias_variance") == []
     truth = WALK5.true_values()
     assert out["monte_carlo_variance"] == pytest.approx(np.mean(1 - truth**2), rel=1e-15)
     for name in BV.estimates:
