@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -10,6 +12,16 @@ from bellman.experiments import cartpole_stats, cartpole_study
 from bellman.experiments.cartpole import ours_config
 from bellman.experiments.cartpole_workers import run_local
 from bellman.learning.schedules import Constant
+
+
+@pytest.fixture(scope="module")
+def small_study():
+    """A whole study run on one seed with tiny budgets (the assignment's at its own)."""
+    study = cartpole_study.CartPoleStudy(
+        seeds=(0,), eval_episodes=1, path_budget=1, ours_episodes=2, public_budget=1,
+        sensitivity_seeds=(0,), sensitivity_budget=1, recheck=False, workers=1,
+    )  # fmt: skip
+    return cartpole_study.run(study)
 
 
 @pytest.mark.parametrize(
@@ -44,6 +56,15 @@ def test_q7_sensitivity_columns_never_share_a_seed():
         cartpole_study.sensitivity_configs(base, [(1, 1, 4, 4)], [0.2], range(5), 60, 100)
 
 
+@pytest.mark.parametrize(
+    "bins, match",
+    [("1144", "^bins_options must be a sequence"), ([], "^bins_options must be a non-empty")],
+)
+def test_q7_sensitivity_grid_refuses_bad_bins_options_by_name(bins, match):
+    with pytest.raises(ValueError, match=match):
+        cartpole_study.sensitivity_configs(ours_config(), bins, [Constant(0.2)], range(5), 60, 100)
+
+
 def test_q7_sensitivity_summary_counts_each_cell():
     cells = cartpole_study.sensitivity_configs(
         ours_config(), [(1, 3, 4, 4)], [Constant(0.5), Constant(0.05)], range(3), 150, 10
@@ -63,3 +84,30 @@ def test_q7_sensitivity_summary_counts_each_cell():
         schema.read(
             {"cartpole": {"sensitivity": {"mirror": out}}}, f"cartpole.sensitivity.mirror.{key}"
         )
+
+
+def test_q7_study_section_keys_are_the_results_schemas(small_study, undeclared):
+    out = small_study.to_dict()
+    assert undeclared(out, "cartpole") == []
+    for key in schema.contract_keys():
+        if key.startswith("cartpole."):
+            assert key.split(".", 1)[1] in out
+
+
+def _last_change(schedule, n):
+    """The episode from which ``schedule`` stays where it is (0: it never moves)."""
+    moves = np.flatnonzero(np.diff(schedule(np.arange(n + 1))))
+    return int(moves[-1]) + 1 if moves.size else 0
+
+
+def test_q7_decay_episodes_is_where_the_assignments_schedules_stop_moving(small_study):
+    config = small_study.assignment.config
+    a = small_study.to_dict()["assignment_setup"]
+    n = config.n_episodes
+    want = max(_last_change(config.alpha, n), _last_change(config.epsilon, n))
+    assert a["decay_episodes"] == want
+    assert a["decay_episodes"] > 0
+    (fixed,) = run_local([ours_config(n_episodes=3, seeds=(0,), eval_episodes=1)])
+    assert isinstance(fixed.config.alpha, Constant) and isinstance(fixed.config.epsilon, Constant)
+    a = dataclasses.replace(small_study, assignment=fixed).to_dict()["assignment_setup"]
+    assert (a["decay_episodes"], a["collapses_during_decay"]) == (0, 0)
