@@ -127,6 +127,7 @@ def test_q7_result_to_dict_keys_are_the_results_schemas():
         (dict(eval_seed_base=2**32 - 50), "eval_seed_base.*2\\*\\*32 - 1"),
         (dict(seeds=(5, 1_000_000)), "seeds.*eval_seed_base"),
         (dict(seeds=(1, 1)), "seeds.*repeat"),
+        (dict(seeds=(-1, 2)), r"seeds\[0\].*>= 0"),
         (dict(gamma=1.5), "gamma"),
         (dict(alpha=0.5), "alpha.*Schedule"),
         (dict(mirror=1), "mirror"),
@@ -163,6 +164,7 @@ def test_q7_episodes_to_solve_is_the_first_window_at_the_threshold():
         (lambda: cartpole.episodes_to_solve([[500.0]]), "frames"),
         (lambda: cartpole.solve_quantile([100, -1], 0.5), r"values\[1\]"),
         (lambda: cartpole.train(ours_config(), -1), "seed"),
+        (lambda: cartpole.train(ours_config(n_episodes=1), ours_config().eval_seed_base), "seed"),
         (lambda: cartpole.train("ours", 0), "config"),
     ],
 )

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_array_equal
 
+from bellman.experiments.cartpole import CartPoleConfig
 from bellman.experiments.chain import ChainConfig
 from bellman.experiments.optimal_gridworld import OptimalGridworldConfig, draw_starts
 from bellman.experiments.policy_evaluation import PolicyEvaluationConfig
@@ -43,6 +44,13 @@ VARIANTS = [
         "cfg-chain-np",
         lambda: ChainConfig().to_dict(),
         lambda: ChainConfig(n_episodes=np.int64(2000), gamma=np.float64(0.9)).to_dict(),
+    ),
+    (
+        "cfg-cartpole-np",
+        lambda: CartPoleConfig(),
+        lambda: CartPoleConfig(
+            **{f: np.int64(getattr(CartPoleConfig(), f)) for f in ("n_episodes", "eval_episodes")}
+        ),
     ),
     (
         "cfg-og-list",
