@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib.util
+import json
 import re
 
 import numpy as np
@@ -65,6 +66,8 @@ def test_q7_search_summary_reads_the_record(search_record):
         rows[sm["closest"]]["hyperparameters"], rows[k]["hyperparameters"]
     )
     assert diff == sm["closest_differences"]
+    unconfirmed = cartpole_search.summary({**search_record, "confirmation": None})
+    assert unconfirmed["training_frames"] == sum(r["training_frames"] for r in rows)
     assert all(
         len(cartpole_search.differences(rows[i]["hyperparameters"], rows[k]["hyperparameters"]))
         >= len(diff)
@@ -99,6 +102,21 @@ def test_q7_search_judges_each_candidates_run_and_confirms_the_chosen(monkeypatc
         assert row == {**want, **cartpole_search.judged(result)}
     assert record["chosen"] == 3 and confirm[0].seeds == cartpole_search.CONFIRMATION_SEEDS
     assert record["confirmation"]["n_seeds"] == 2
+
+
+def test_q7_search_main_writes_the_searched_record_and_marks_the_chosen(
+    monkeypatch, tmp_path, capsys
+):
+    rows = [dict(seeds_meeting_bar=m, n_seeds=5, label=f"try {m}") for m in (3, 5, 5)]
+    record = {"chosen": 1, "candidates": rows}
+    monkeypatch.setattr(cartpole_search, "search", lambda: record)
+    monkeypatch.setattr(cartpole_search, "RECORD", tmp_path / "record.json")
+    assert cartpole_search.main() == 0
+    assert json.loads((tmp_path / "record.json").read_text()) == record
+    lines = capsys.readouterr().out.splitlines()
+    assert [r["label"] in line for r, line in zip(rows, lines, strict=False)] == [True] * 3
+    assert ["chosen" in line for line in lines[:3]] == [False, True, False]
+    assert str(tmp_path / "record.json") in lines[3]
 
 
 @pytest.mark.slow

@@ -33,6 +33,13 @@ def test_q7_the_path_changes_one_step_at_a_time_and_ends_in_ours(search_record):
     assert all(c.seeds == study.seeds for _, _, c in rows)
 
 
+def test_q7_assignment_setup_refuses_a_record_that_names_another_candidate(search_record):
+    study = cartpole_study.CartPoleStudy()
+    record = {**search_record, "chosen": search_record["chosen"] - 1}
+    with pytest.raises(ValueError, match="record must name the candidate its rule chooses"):
+        cartpole_setups.assignment_config(record, study.seeds, study.eval_seed_base)
+
+
 @given(v=st.floats(-10, 10, allow_nan=False), n=st.integers(1, 12))
 def test_q7_public_rounding_buckets_are_an_equal_width_grid(v, n):
     lo, hi = -2.0, 3.0

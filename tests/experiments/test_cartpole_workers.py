@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 from numpy.testing import assert_array_equal
@@ -47,3 +49,12 @@ def test_q7_two_worker_processes_give_the_same_bits_as_one():
         for x, y in zip(a.seeds, b.seeds, strict=True):
             assert x.seed == y.seed and x.q.tobytes() == y.q.tobytes()
             assert_array_equal(x.eval_frames, y.eval_frames)
+
+
+@pytest.mark.parametrize(
+    "configs, workers, name",
+    [("ours", 1, "configs"), ([ours_config()], 0, "workers"), ([ours_config(), 3], 1, "configs")],
+)
+def test_q7_run_many_refuses_bad_arguments_by_name(configs, workers, name):
+    with pytest.raises(ValueError, match=f"^{re.escape(name)}"):
+        cartpole_workers.run_many(configs, workers=workers)
