@@ -108,6 +108,9 @@ def test_q3_helpers_refuse_what_is_not_theirs():
         recursion_terms(W, mdp, uniform_policy(mdp), np.zeros(25), (2.0, 2))
     with pytest.raises(ValueError, match="grid.*2-D"):
         extreme_cells(np.zeros(3))
+    for v, v_ref, name in ((np.zeros(25), np.zeros((5, 5)), "v"), (np.zeros((5, 5)), 0, "v_ref")):
+        with pytest.raises(ValueError, match=f"^{name} must"):
+            compare_cells(W, v, v_ref)
 
 
 def test_q3_uniform_values_solve_the_bellman_equation_of_the_step_function(study):
@@ -235,6 +238,13 @@ def test_q3_stationary_distribution_by_hand_and_its_refusals():
                     ("go",))  # fmt: skip
     d, rho = long_run_average(two, np.ones((2, 1)))
     assert_allclose(d, [0.25, 0.75], rtol=1e-12) and rho == pytest.approx(-0.5, abs=1e-12)
+    uniform = uniform_policy(W.to_mdp(0.9))  # a sparse MDP gives the dense one's distribution
+    assert_allclose(
+        stationary_distribution(W.to_mdp(0.9, sparse=True), uniform),
+        stationary_distribution(W.to_mdp(0.9), uniform),
+        rtol=1e-12,
+        atol=1e-15,
+    )
     stay = FiniteMDP(np.eye(2)[:, None, :], np.zeros((2, 1)), 0.9, ("go",))
     with pytest.raises(ValueError, match="pi induces no unique stationary.*recurrent class"):
         stationary_distribution(stay, np.ones((2, 1)))
