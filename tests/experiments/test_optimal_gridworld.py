@@ -138,6 +138,22 @@ def test_q6_closed_form_equals_policy_iteration_on_every_board(gamma, world):
         assert grid[r][c] == ("A" if x > vb[r, c] else "B" if vb[r, c] > x else "both")
 
 
+def test_q6_a_closed_form_is_returned_only_as_a_fixed_point():
+    # Two penalties and gamma near 1: worths near -2e6, whose rounding (~1e-10) exceeds the
+    # 1e-12 margin by which the candidate solutions are compared; the best one may be passed over.
+    world = Gridworld(size=4, a=(2, 2), a_prime=(0, 0), b=(3, 1), b_prime=(1, 3),
+                      reward_a=-10.0, reward_b=-10.0)  # fmt: skip
+    gamma = 0.999999
+    try:
+        cf = closed_form_values(world, gamma)
+    except RuntimeError as err:  # refused: "not self-consistent"
+        assert "self-consistent" in str(err)
+        return
+    for t, prime, reward in (("A", world.a_prime, -10.0), ("B", world.b_prime, -10.0)):
+        want = reward + gamma * cf.values[prime]
+        assert cf.worth[t] == pytest.approx(want, rel=1e-12, abs=1e-12)
+
+
 def test_q6_closed_form_step_counts_by_hand():
     main = closed_form_values(Gridworld(), G)
     assert (main.steps_to["A"][4, 4], main.steps_to["A"][0, 4], main.steps_to["A"][0, 3]) == (
