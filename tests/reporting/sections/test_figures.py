@@ -21,3 +21,10 @@ def test_one_record_per_figure_made_by_a_notebook_and_none_for_others():
 def test_a_record_that_is_not_a_plain_name_and_notebook_is_refused(record):
     with pytest.raises(ValueError, match="figure record must be a plain name and a notebook"):
         figures.render({"provenance": {"figures": record}})
+
+
+@pytest.mark.parametrize("results", [{}, {"provenance": {}}])
+def test_results_without_figure_records_give_an_empty_record_file(results):
+    tex = figures.render(results)["figures_macros.tex"]
+    assert "\\makeatletter" in tex and "\\makeatother" in tex
+    assert "bellmanfig@" not in tex
