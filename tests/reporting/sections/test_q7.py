@@ -147,6 +147,7 @@ FLIPS = {
 MORE_FLIPS = [
     ("q7-chain-step-sizes", edit("config", "alpha", "minimum", value=0.01)),
     ("q7-chain-step-sizes", edit("config", "alpha", "start", value=1.5)),
+    ("q7-chain-step-sizes", edit("config", "alpha", "scale", value=0.0)),
     ("q7-chain-step-sizes", edit("config", "alpha", value={"kind": "constant", "value": 0.1})),
     ("q7-chain-epsilon-constant",
      edit("config", "epsilon", value={"kind": "linear", "start": 1.0, "end": 0.5, "steps": 10})),
@@ -166,10 +167,11 @@ def test_q7_every_claim_flips(claim, change):
 
 
 def test_q7_claims_hold_at_their_edges(decisions):
-    """Power 1 and 1/2 < p; a level reached on the last episode; a reward of 0."""
+    """Power 1 and 1/2 < p; a scale below 1; a level reached on the last episode; a reward of 0."""
     results = fixture()
     chain = results["chain"]
     edit("config", "alpha", "power", value=1.0)(chain)
+    edit("config", "alpha", "scale", value=0.5)(chain)
     edit("q_error_per_episode", value=[10.0, 0.5, 5e-3, 5e-3, 5e-7])(chain)
     edit("episodes_to_error", "1e-06", value=5)(chain)
     edit("config", "left_reward", value=0.0)(chain)
@@ -185,3 +187,8 @@ def test_q7_a_missing_or_ill_typed_key_is_named():
     results["chain"]["q_star"] = Q_STAR[:4]
     with pytest.raises(ResultsError, match="chain.q_star.*\\(5, 2\\)"):
         q7.render(results)
+
+
+def test_q7_the_error_levels_claim_records_the_episodes_it_checks(recorded):
+    results = fixture()
+    recorded(q7.render(results), "q7-chain-error-levels", results["chain"]["episodes_to_error"])
