@@ -46,7 +46,7 @@ def test_q7_every_macro_of_the_prose_is_rendered_and_every_claim_is_named(
     assert {n for n in prose_claims(prose())} <= {d["name"] for d in decided}
 
 
-def test_q7_macros_read_back_to_the_study(results, macros):
+def test_q7_macros_read_back_to_the_study(results, macros, printed, number):
     results = copy.deepcopy(results)
     cp = results["cartpole"]
     cp["path"]["rows"][1]["change"]["seeds_meeting_bar"] = -2  # a step that loses agents
@@ -68,6 +68,10 @@ def test_q7_macros_read_back_to_the_study(results, macros):
     )
     assert float(m["QSevenAsgXEdge"]) == pytest.approx(a["edges"][0][-1], abs=0.05)
     assert int(m["QSevenStudyFrames"].replace(r"\,", "")) == cp["frames_total"]["training"]
+    printed(m["QSevenXThreshold"], cp["hyperparameters"]["x_threshold"], "x threshold")
+    tune = cp["assignment_search"]["tuning_seeds"]
+    tuned = (number(m["QSevenTuneSeedFirst"])[0], number(m["QSevenTuneSeedLast"])[0])
+    assert tuned == (min(tune), max(tune)) and len(set(tune)) > 1  # the prose writes the range
     for row in cp["path"]["rows"][1:]:
         name = q7_cartpole.PATH_NAMES[row["key"]]
         assert int(m[f"QSevenPath{name}MeetBar"]) == row["stats"]["seeds_meeting_bar"]
@@ -85,6 +89,15 @@ def test_q7_the_assignments_words_record_the_numbers_they_compare(results, recor
     recorded(out, "QSevenAsgScheduleWords", k, a["collapses_during_decay"])
     differences = search["summary"]["closest_differences"]
     recorded(out, "q7-search-chosen-differs-in-x", differences)
+    recorded(out, "QSevenAsgKeepWords", a["stats"]["n_keeping_bar"], a["stats"]["n_seeds"])
+
+
+def test_q7_the_paths_change_words_record_the_change(results, recorded):
+    out = q7_cartpole.render(results)
+    for row in results["cartpole"]["path"]["rows"][1:]:
+        name = q7_cartpole.PATH_NAMES[row["key"]]
+        for what, word in (("seeds_meeting_bar", "MeetBar"), ("seeds_all_500", "AllFiveHundred")):
+            recorded(out, f"QSevenPath{name}{word}Change", row["change"][what])
 
 
 def test_q7_tables_show_the_data(results):
@@ -148,6 +161,12 @@ def test_q7_collapses_are_described_from_the_data(results, macros):
             "q7-search-tip-first",
         ),
         (lambda cp: cp["assignment_setup"]["frames_per_episode"][1].pop(), "q7-asg-whole-budget"),
+        (
+            lambda cp: cp["assignment_search"]["candidates"][0]["hyperparameters"].update(
+                alpha={"kind": "constant", "value": 0.5}
+            ),
+            "q7-search-base-schedules",
+        ),
     ],
 )
 def test_q7_a_claim_the_data_contradict_stops_the_build(results, spoil, claim):
@@ -172,6 +191,9 @@ def test_q7_word_choices_follow_their_data(results, macros):
     assert words(150.0, 100.0, 10**3) == ("no fewer", "no fewer", "no fewer")
     assert words(100.0, None, 0)[:2] == ("fewer", "fewer")  # theirs beyond the budget
     assert words(None, 100.0, 0)[:2] == ("no fewer", "no fewer")
+    mirrored = results["cartpole"]["stats"]["seeds_all_500"]
+    assert words(100.0, 150.0, mirrored)[2] == "no fewer"  # as many without the mirror
+    assert words(100.0, 150.0, mirrored - 1)[2] == "fewer"
 
 
 def test_q7_our_grid_is_fastest_only_by_more_than_the_tie_tolerance(results, macros):
@@ -208,3 +230,20 @@ def test_q7_hyperparameter_formatters():
     assert q7_cartpole.solve_stat(None, 500) == ">500"
     assert float(q7_cartpole.solve_stat(123.46, 500)) == 123.5
     assert q7_cartpole.solve_stat(123.6, 500, digits=0) == "124"
+
+
+def test_q7_a_step_beyond_the_budget_says_whether_it_comes_down_goes_or_stays(results, macros):
+    r = copy.deepcopy(results)
+    rows = r["cartpole"]["path"]["rows"][:4]
+    for row, median in zip(rows, (None, None, 120.0, None), strict=True):
+        row["summary"]["episodes_median"] = median
+    for row in rows[1:]:
+        row["change"]["solve_median_ratio"] = None  # a median beyond the budget on either side
+    m = macros(q7_cartpole.render(r)["q7_cartpole_macros.tex"])
+    for prev, row in zip(rows, rows[1:], strict=False):
+        before, after = prev["summary"]["episodes_median"], row["summary"]["episodes_median"]
+        word = m[f"QSevenPath{q7_cartpole.PATH_NAMES[row['key']]}SolveChange"]
+        if before is None and after is None:
+            assert word.startswith("stays beyond")
+        else:
+            assert word.startswith("comes down" if before is None else "goes beyond")
