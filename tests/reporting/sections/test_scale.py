@@ -210,3 +210,12 @@ def test_scale_a_study_without_a_dense_solve_is_refused_on_numbers(scale_results
     judged = re.findall(r"(\w+) = ([^,]+)", str(err.value).split(": ", 1)[1])
     assert len(judged) == 5, judged  # tol and the four bounds, each a number (none measured: 0)
     assert all(isinstance(json.loads(v), float) for _, v in judged), judged
+
+
+def test_scale_v_star_at_a_spread_by_exactly_the_tolerance_is_constant(scale_results, decisions):
+    rows, cfg = scale_results["scale"]["rows"], scale_results["scale"]["config"]
+    v = rows[0]["v_star_at_a"]
+    rows[-1]["v_star_at_a"] = v + cfg["tol"]
+    cfg["tol"] = rows[-1]["v_star_at_a"] - v  # the spread as the claim computes it, exactly
+    (claim,) = [d for d in decisions(scale.render(scale_results)) if "v-star" in d["name"]]
+    assert claim["holds"] and claim["numbers"]["tol"] == cfg["tol"] > 0
