@@ -301,3 +301,12 @@ def test_ec_a_missing_or_ill_typed_key_is_named(change, match):
     change(results)
     with pytest.raises((ResultsError, ValueError), match=re.escape(match)):
         ec.render(results)
+
+
+def test_ec_the_no_bias_claim_records_the_largest_bias_of_the_true_values(recorded):
+    results = fixture()
+    biases = at(*EST, "true", "lambda_return", "squared_bias")(results)
+    biases[1] = ec.NOISE_TOL / 2
+    true = at(*EST, "true")(results)
+    worst = max(abs(b) for kind in ec.KINDS for b in true[kind]["squared_bias"])
+    recorded(ec.render(results), "ec-true-no-bias", worst)
