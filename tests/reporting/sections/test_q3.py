@@ -345,6 +345,7 @@ FLIPS = {
 #: More edits at a claim's boundary: the predicate's comparison is strict.
 EDGES = [
     ("q3-walls-outweigh-a-b", _set(("long_run", "uniform", "average_reward"), 0.0)),
+    ("q3-uniform-a-below-reward", _set_cell(("v_uniform",), AP, 0.0)),
     (
         "q3-uniform-edges-below-inward",
         _set(("uniform_edges",), {"edge_cells": 0, "below_inward": 0}),
