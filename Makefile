@@ -196,12 +196,15 @@ report: tex-check build/report.pdf ## Build build/report.pdf (venv, TeX, noteboo
 
 # --- tests -------------------------------------------------------------------------------------
 # pytest-xdist spreads the tests over the cores (`-n auto`; an `xdist_group` stays on one worker);
-# `pytest` alone runs them in one process.
+# `pytest` alone runs them in one process. PYTHONDONTWRITEBYTECODE is cleared for pytest only, so
+# that it keeps its assertion-rewritten test modules in __pycache__ (ignored by git) instead of
+# rewriting all of them on every run: where the variable is set, collection takes twice as long.
+PYTEST := PYTHONDONTWRITEBYTECODE= $(VPY) -m pytest
 test: $(VENV_OK) ## Run the tests (the slow ones excepted); ends with one line per homework question
-	$(VPY) -m pytest -n auto --dist loadgroup
+	$(PYTEST) -n auto --dist loadgroup --hypothesis-profile=fast
 
 test-all: $(VENV_OK) ## Run every test, the slow ones (marked `slow`) included
-	$(VPY) -m pytest -n auto --dist loadgroup -m ''
+	$(PYTEST) -n auto --dist loadgroup --hypothesis-profile=thorough -m ''
 
 # Line and branch coverage of the fast tests, by coverage.py (pinned in requirements.lock, where
 # mutmut brings it). Code that runs in other processes (the CartPole workers, the grader's

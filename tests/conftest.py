@@ -29,6 +29,10 @@ settings.register_profile(
 # reach its function: fewer hypothesis examples keep a run practical. This can only let a
 # mutant survive that 50 examples would have killed, so it errs against the kill rate.
 settings.register_profile("mutation", parent=settings.get_profile("ci"), max_examples=15)
+# `make test` draws 25 examples (`--hypothesis-profile=fast`: the quick loop), `make test-all`
+# 100 (`--hypothesis-profile=thorough`, which .ci/run also runs); plain `pytest` draws 50.
+settings.register_profile("fast", parent=settings.get_profile("ci"), max_examples=25)
+settings.register_profile("thorough", parent=settings.get_profile("ci"), max_examples=100)
 settings.load_profile("mutation" if "MUTANT_UNDER_TEST" in os.environ else "ci")
 
 #: Verdicts on which mutmut runs a mutant's tests (not the stats, clean or forced-fail runs).
