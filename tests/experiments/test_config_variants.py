@@ -119,3 +119,29 @@ VARIANTS = [
 )
 def test_validation_valid_variants_give_the_same_answer(canonical, variant):
     _same(canonical(), variant())
+
+
+@pytest.mark.parametrize(
+    "config",
+    [
+        CartPoleConfig,
+        ChainConfig,
+        OptimalGridworldConfig,
+        PolicyEvaluationConfig,
+        BiasVarianceConfig,
+        RandomWalkConfig,
+        ScaleConfig,
+    ],
+)
+def test_validation_configs_store_numpy_numbers_as_python_numbers(config):
+    default = config()
+    numbers = {
+        f.name: getattr(default, f.name)
+        for f in dataclasses.fields(default)
+        if type(getattr(default, f.name)) in (int, float)
+    }
+    given = {k: np.int64(v) if type(v) is int else np.float64(v) for k, v in numbers.items()}
+    stored = config(**given)
+    assert {k: (type(getattr(stored, k)), getattr(stored, k)) for k in numbers} == {
+        k: (type(v), v) for k, v in numbers.items()
+    }
