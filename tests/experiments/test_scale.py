@@ -18,6 +18,7 @@ from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
 from bellman.envs.gridworld import ACTIONS, Gridworld
+from bellman.experiments import scale
 from bellman.experiments.scale import (
     MEASURES,
     ScaleConfig,
@@ -26,7 +27,7 @@ from bellman.experiments.scale import (
     plateau,
     run,
 )
-from bellman.planning import value_iteration
+from bellman.planning import policy_evaluation, value_iteration
 from bellman.reporting.io import dumps_json
 
 SMALL = ScaleConfig(sizes=(5, 6, 7), gamma=0.8, tol=1e-9, dense_max_size=6, krylov_max_size=5,
@@ -157,7 +158,22 @@ def test_scale_growth_exponent_recovers_a_power_law(states, p, c):
 
 @given(st.integers(1, 300))
 def test_scale_dense_lu_work_is_its_sum(s):
-    assert dense_lu_work(s) == sum((s - 1 - k) ** 2 for k in range(s))
+    work = dense_lu_work(s)
+    assert type(work) is int  # an exact count, also past 2**53
+    assert work == sum((s - 1 - k) ** 2 for k in range(s))
+
+
+def test_scale_dense_comparison_uses_the_dense_solver_at_any_size(monkeypatch):
+    # the planner's default picks the sparse solver above 2000 states (N >= 45)
+    calls = []
+
+    def spy(mdp, pi, method="auto"):
+        calls.append(method)
+        return policy_evaluation(mdp, pi, method)
+
+    monkeypatch.setattr(scale, "policy_evaluation", spy)
+    rows = run(SMALL)["rows"]
+    assert calls == ["dense"] * sum(r["dense_run"] for r in rows)
 
 
 def test_scale_plateau_by_hand():
