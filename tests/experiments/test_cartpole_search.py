@@ -32,6 +32,17 @@ def test_q7_the_recorded_search_chose_by_its_rule_on_tuning_seeds_only(search_re
     assert same == []  # the judged setup is the chosen candidate, on other seeds
 
 
+def test_q7_the_candidates_declared_afresh_are_the_recorded_configs(search_record):
+    # the module run again beside the imported one: CANDIDATES is built at import
+    spec = importlib.util.find_spec(cartpole_search.__name__)
+    fresh = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(fresh)
+    rows = search_record["candidates"]
+    assert len(rows) == len(fresh.CANDIDATES)
+    for k, row in enumerate(rows):
+        assert fresh.candidate_config(k).to_dict() == row["hyperparameters"], k
+
+
 def test_q7_a_stale_search_record_is_refused_and_the_rerun_named(search_record):
     k = search_record["chosen"]
     config = cartpole_search.candidate_config(k, seeds=(1000, 1001))
