@@ -131,3 +131,19 @@ def test_glance_decisions_record_the_numbers_they_compare(results, recorded):
     recorded(out, "GlanceAssignMeeting", 2, 3)
     ahp = a["hyperparameters"]
     recorded(out, "glance-assign-follows-the-tips", ahp["epsilon"], ahp["alpha"], ahp["q_init"])
+    tip = results["cartpole"]["assignment_search"]["candidates"][0]
+    recorded(out, "glance-search-tip-falls-short", tip["seeds_meeting_bar"], tip["n_seeds"])
+
+
+def test_glance_an_agent_whose_shortest_episode_is_the_bar_meets_it(results, macros):
+    bar = results["cartpole"]["study"]["bar_frames"]
+    results["cartpole"]["assignment_setup"]["greedy_eval_frames"][2][0] = bar
+    m = macros(glance.render(results)["glance_macros.tex"])
+    assert m["GlanceAssignMeeting"] == "every one of the $3$ agents"
+
+
+def test_glance_the_chain_conventions_name_its_end_states(results, macros):
+    states = results["chain"]["states"]
+    m = macros(glance.render(results)["glance_macros.tex"])
+    assert (m["ConvChainFirst"], m["ConvChainLast"]) == (states[0], states[-1])
+    assert m["ConvChainStates"] == str(len(states))
