@@ -104,6 +104,7 @@ def test_a_view_names_the_file_and_the_full_key_of_what_is_missing():
     assert rows[1:][0]["x"] == 2
     assert rows[1:][0].path == "g.rows[1]" and rows[1:][0].parts == ("g", "rows", 1)
     assert [x["x"] for x in rows] == [1, 2]
+    assert rows[-1].parts == ("g", "rows", len(rows) - 1)  # a place, counted from the start
     assert ("g.rows[1].x", 2) in log and ("g.k", 3) not in log
     with pytest.raises(ValueError, match="results must be a mapping"):
         view([1])
@@ -136,3 +137,11 @@ def test_lookup_returns_typed_values_and_names_the_key_of_a_bad_one():
     ]:
         with pytest.raises(ResultsError, match=rf"r\.json: .*'{key}'.*{phrase}|{phrase}"):
             lookup(data, key, kind, **extra)
+
+
+def test_lookup_of_a_list_or_dict_returns_a_view_naming_the_key_of_what_is_missing():
+    data = view({"g": {"xs": [1, 2], "d": {"a": 1}}}, "r.json")
+    with pytest.raises(MissingResultError, match=r"'g\.xs' has no item \[5\]"):
+        lookup(data, "g.xs", "list")[5]
+    with pytest.raises(MissingResultError, match=r"missing key 'g\.d\.b'"):
+        lookup(data, "g.d", "dict")["b"]

@@ -6,6 +6,7 @@ Bounds are rounded up, as the prose says "below" them, and every claim flips.
 from __future__ import annotations
 
 import json
+import math
 import re
 
 import pytest
@@ -92,6 +93,8 @@ def test_scale_every_macro_prints_its_datum(scale_results, macros, printed, numb
         shown, _ = number(out[name])
         assert datum(scale_results) <= shown < 10 * datum(scale_results), name
         assert re.fullmatch(r"\d \\times 10\^\{-?\d+\}", out[name]), name
+        unit = 10.0 ** math.floor(math.log10(shown))  # one digit below is below the datum
+        assert (round(shown / unit) - 1) * unit < datum(scale_results) * (1 - 1e-9), name
     used = set(re.findall(r"\\(Scale[A-Za-z]+)", prose("appendix")[1]))
     assert used <= set(out), f"the prose uses undefined macros: {used - set(out)}"
 
@@ -219,3 +222,10 @@ def test_scale_v_star_at_a_spread_by_exactly_the_tolerance_is_constant(scale_res
     cfg["tol"] = rows[-1]["v_star_at_a"] - v  # the spread as the claim computes it, exactly
     (claim,) = [d for d in decisions(scale.render(scale_results)) if "v-star" in d["name"]]
     assert claim["holds"] and claim["numbers"]["tol"] == cfg["tol"] > 0
+
+
+def test_scale_the_linear_methods_claim_records_every_exponent_it_compares(scale_results, recorded):
+    exps = scale_results["scale"]["growth_exponents"]
+    out = scale.render(scale_results)
+    linear, faster = ("vi_work", "gmres_work"), ("splu_work", "dense_work")
+    recorded(out, "scale-linear-methods", *({k: exps[k] for k in ks} for ks in (linear, faster)))
