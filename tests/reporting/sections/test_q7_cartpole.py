@@ -39,8 +39,9 @@ def test_q7_every_macro_of_the_prose_is_rendered_and_every_claim_is_named(
 ):
     out = q7_cartpole.render(results)
     defined = macros(out["q7_cartpole_macros.tex"])
-    used = set(re.findall(r"\\(QSeven(?!Chain)[A-Za-z]+)", prose()))
-    assert used <= set(defined)
+    whole = (paths.REPORT / "sections" / "q7.tex").read_text()  # the task's statement too
+    used = set(re.findall(r"\\(QSeven(?!Chain)[A-Za-z]+)", whole))
+    assert used <= set(defined), f"undefined: {sorted(used - set(defined))}"
     decided = decisions(out)
     assert unmatched(decided, prose()) == ([], [])
     assert {n for n in prose_claims(prose())} <= {d["name"] for d in decided}
