@@ -222,3 +222,9 @@ def test_the_command_line_checks_a_results_file_and_names_what_is_missing(
     assert main(["check", str(good)]) == 0
     assert f"{good} matches the results schema" in capsys.readouterr().out
     assert main(["check", str(bad)]) == 1 and "'gridworld." in capsys.readouterr().err
+
+
+def test_the_command_line_without_a_command_is_a_usage_error(capsys):
+    with pytest.raises(SystemExit) as exit_:
+        main([])
+    assert exit_.value.code == 2 and "command" in capsys.readouterr().err
