@@ -173,6 +173,29 @@ def test_build_tex_writes_every_file_and_keeps_an_unchanged_ones_mtime(project, 
                                                             "results.json"]  # fmt: skip
 
 
+def test_build_tex_clears_what_a_build_interrupted_after_the_swap_left(
+    project, sections, monkeypatch
+):
+    (project / "report" / "main.tex").write_text("$\\QThreeFamA$ and $\\QThreeSolo$")
+    package = sections(q3=_GOOD)
+
+    def interrupted(*_, **__):
+        raise KeyboardInterrupt
+
+    for a in (1.0, 2.0, 3.0):
+        paths.RESULTS.write_text(json.dumps({"g": {"a": a, "b": 2.0}}))
+        with monkeypatch.context() as m:
+            if a == 2.0:  # interrupted once the new generated/ is in place
+                m.setattr(build.shutil, "rmtree", interrupted)
+            try:
+                build.build_tex(package)
+            except KeyboardInterrupt:
+                pass
+    assert sorted(p.name for p in paths.BUILD.iterdir()) == ["fragments", "generated", "notebooks",
+                                                            "results.json"]  # fmt: skip
+    assert "{3.00}" in (paths.GENERATED / "q3_macros.tex").read_text()
+
+
 @pytest.mark.parametrize(
     ("prose", "phrase"),
     [
