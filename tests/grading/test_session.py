@@ -6,6 +6,7 @@ import csv
 import hashlib
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -125,7 +126,9 @@ def test_a_batch_grades_every_folder_whatever_it_holds_in_a_safe_table(tmp_path,
     out = tmp_path / "grade"
     assert session.grade_all(root, out, echo=lambda s: None) == 0
     assert tree_digest(root) == before
-    rows = list(csv.reader((out / "scores.csv").read_text().splitlines()))
+    raw = (out / "scores.csv").read_bytes()
+    assert raw.endswith(b"\n") and b"\r" not in raw  # Unix line ends, as the files written
+    rows = list(csv.reader(raw.decode().splitlines()))
     assert rows[0] == ["submission", "score", "max_score", "note"]
     assert [r[0] for r in rows[1:]] == [
         "'+1",
@@ -206,6 +209,17 @@ def test_the_copy_keeps_the_eight_levels_of_folders_the_docs_allow_and_no_more(t
     notes = json.loads((tmp_path / "r.json").read_text())["output"].split("\n")
     deep = [n for n in notes if "nested deeper" in n]
     assert len(deep) == 1 and deep[0].startswith("/".join(levels) + "/ ")  # the ninth only
+
+
+def test_an_output_that_is_a_folder_is_refused_with_its_path(tmp_path):
+    out = tmp_path / "results.json"
+    out.mkdir()
+    with pytest.raises(IsADirectoryError, match=re.escape(str(out))):
+        session.grade_folder(tmp_path / "sub", out, echo=lambda s: None)
+    (tmp_path / "out" / "scores.csv").mkdir(parents=True)
+    with pytest.raises(IsADirectoryError, match="scores.csv"):
+        session.grade_all(tmp_path, tmp_path / "out", echo=lambda s: None)
+    assert out.is_dir() and (tmp_path / "out" / "scores.csv").is_dir()
 
 
 def test_an_empty_batch_is_an_error_that_says_so(tmp_path):
