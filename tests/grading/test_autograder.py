@@ -97,6 +97,18 @@ def test_outside_git_every_file_under_src_bellman_but_caches_is_shipped(tmp_path
     assert source_files(tmp_path) == ["src/bellman/a.py", "src/bellman/sub/b.toml"]
 
 
+def test_in_git_the_tracked_and_untracked_files_are_shipped_but_not_the_ignored(tmp_path):
+    for name in ("a.py", "new.py", "run.log"):
+        path = tmp_path / "src" / "bellman" / name
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text("x")
+    (tmp_path / ".gitignore").write_text("*.log\n")
+    git = ["git", "-C", str(tmp_path)]
+    subprocess.run([*git, "init", "-q"], check=True)
+    subprocess.run([*git, "add", "src/bellman/a.py"], check=True)
+    assert source_files(tmp_path) == ["src/bellman/a.py", "src/bellman/new.py"]
+
+
 def test_the_zip_is_the_same_bytes_every_time(zipped, course_weights, checkout, tmp_path):
     again = build(tmp_path / "again.zip", course_weights, root=checkout)
     assert again.read_bytes() == zipped.read_bytes()
