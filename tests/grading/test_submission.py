@@ -179,6 +179,7 @@ def test_q6_action_names_are_read_in_any_case_and_with_synonyms():
 @pytest.mark.parametrize(
     ("value", "phrase"),
     [
+        (None, "r is null (the template's placeholder): not answered"),
         ([1], "r is a list of 1; expected an object {n: {alpha: rms}}"),
         ({"x": {"0.1": 0.3}}, "r key 'x' is not a number; expected n"),
         ({"1": {"y": 0.3}}, "r['1'] key 'y' is not a number; expected alpha"),
