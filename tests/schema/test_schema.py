@@ -222,3 +222,24 @@ def test_the_command_line_checks_a_results_file_and_names_what_is_missing(
     assert main(["check", str(good)]) == 0
     assert f"{good} matches the results schema" in capsys.readouterr().out
     assert main(["check", str(bad)]) == 1 and "'gridworld." in capsys.readouterr().err
+
+
+def test_read_names_the_row_of_an_array_that_is_short(contract_only):
+    contract_only["gridworld"]["v_star"][3].pop()
+    with pytest.raises(ResultsError, match=r"gridworld\.v_star'.*\[3\] has 4 entries"):
+        schema.read(view(contract_only, "r.json"), "gridworld.v_star")
+
+
+def test_read_refuses_a_list_place_that_is_not_a_plain_number(contract_only):
+    contract_only["gridworld"]["trajectories"] = [{"start": [0, 1]}, {"start": [2, 3]}]
+    results = view(contract_only, "r.json")
+    for place in ("-1", "x", "2"):
+        with pytest.raises(MissingResultError, match=rf"missing key .*trajectories.*{place}"):
+            schema.read(results, f"gridworld.trajectories.{place}.start")
+
+
+def test_a_list_read_names_its_file_and_key_for_an_item_out_of_range(contract_only):
+    contract_only["gridworld"]["trajectories"] = [{"start": [0, 1]}]
+    trajectories = schema.read(view(contract_only, "r.json"), "gridworld.trajectories")
+    with pytest.raises(MissingResultError, match=r"r\.json: key 'gridworld\.trajectories' has no"):
+        trajectories[1]
