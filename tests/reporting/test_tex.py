@@ -195,3 +195,10 @@ def test_fmt_param_is_exact_enough(x):
 def test_an_unknown_schedule_kind_is_named():
     with pytest.raises(ValueError, match="unknown schedule kind 'cosine'"):
         schedule_tex({"kind": "cosine"})
+
+
+def test_fmt_sci_prints_a_mantissa_of_three_significant_digits_by_default():
+    for x in (1.0, -2.5e-7, 123456.0, 9.87654e12):
+        mant, exp = re.fullmatch(r"(-?\d\.(\d+)) \\times 10\^\{(-?\d+)\}", fmt_sci(x)).group(1, 3)
+        assert len(mant.lstrip("-")) == 4  # d.dd
+        assert abs(float(mant) * 10.0 ** int(exp) - x) <= 0.005 * 10.0 ** int(exp) * (1 + 1e-9)

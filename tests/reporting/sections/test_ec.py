@@ -310,3 +310,21 @@ def test_ec_the_no_bias_claim_records_the_largest_bias_of_the_true_values(record
     true = at(*EST, "true")(results)
     worst = max(abs(b) for kind in ec.KINDS for b in true[kind]["squared_bias"])
     recorded(ec.render(results), "ec-true-no-bias", worst)
+
+
+def test_ec_the_n_step_variance_claim_records_each_estimates_smallest_rise(recorded):
+    results = fixture()
+    est = at(*EST)(results)
+    smallest = {e: float(np.min(np.diff(est[e]["n_step"]["variance"]))) for e in est}
+    recorded(ec.render(results), "ec-n-step-variance-rises", smallest)
+
+
+def test_ec_a_tolerance_prints_as_its_round_number(number):
+    m = macros(fixture())
+    tolerances = {"ECNoiseTol": ec.NOISE_TOL, "ECMonteCarloTol": ec.MONTE_CARLO_TOL,
+                  "ECExactTol": ec.EXACT_TOL}  # fmt: skip
+    for name, tol in tolerances.items():
+        assert "." not in m[name], (name, m[name])  # no trailing zeros on a constant
+        assert number(m[name])[0] == pytest.approx(tol, rel=1e-12), (name, m[name])
+        power = re.fullmatch(r"1e-?\d+", f"{tol:.0e}")
+        assert m[name].startswith("10^") == bool(power), (name, m[name])
