@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import ast
 import json
+import re
 from pathlib import Path
 
 import gymnasium as gym
@@ -193,3 +194,33 @@ def test_every_module_with_compiled_code_names_the_cache():
         )
     )
     assert set(users) | {"compiled.py"} == set(compiled.COMPILED_MODULES)
+
+
+def test_q7_a_run_exactly_one_window_long_can_solve():
+    assert cartpole.episodes_to_solve([500] * cartpole.SOLVED_WINDOW) == cartpole.SOLVED_WINDOW
+    assert cartpole.episodes_to_solve([2.0, 4.0], window=2, threshold=3.0) == 2
+
+
+def test_q7_summary_counts_evaluations_of_exactly_the_episode_cap_as_full():
+    cap = cartpole.MAX_EPISODE_STEPS
+    config = ours_config(seeds=(0, 1))
+    evals = [np.full(config.eval_episodes, cap), np.full(config.eval_episodes, cap)]
+    seeds = [
+        cartpole.SeedResult(s, np.zeros((2, 2)), np.array([cap]), e, None, None)
+        for s, e in zip(config.seeds, evals, strict=True)
+    ]
+    out = cartpole.CartPoleResult(config, seeds).summary()
+    assert out["eval_all_500"] is True and out["eval_seeds_all_500"] == 2
+
+
+@pytest.mark.parametrize(
+    "call, name, bad",
+    [
+        (lambda bad: cartpole.solve_quantile(bad, 0.5), "values", "abc"),
+        (lambda bad: cartpole_evaluation.evaluate(np.zeros((1, 2)), bad, [0]), "discretizer", 7),
+        (lambda bad: cartpole_evaluation.trained_result(bad, []), "config", "ours"),
+    ],
+)
+def test_q7_errors_name_the_parameter_and_show_the_bad_value(call, name, bad):
+    with pytest.raises(ValueError, match=rf"^{name} must .*got {re.escape(repr(bad))}"):
+        call(bad)

@@ -122,3 +122,9 @@ def test_q7_search_main_writes_the_searched_record_and_marks_the_chosen(
 @pytest.mark.slow
 def test_q7_the_search_record_is_what_the_search_gives(search_record):
     assert cartpole_search.search() == search_record
+
+
+def test_q7_differences_names_each_differing_field_as_written():
+    a = {"Xi": 1, "alpha": 0.1, "discretizer": {"low": [0, 1]}}
+    b = {"Xi": 2, "alpha": 0.1, "discretizer": {"low": [0, 2]}}
+    assert cartpole_search.differences(a, b) == ["Xi", "discretizer.low[1]"]

@@ -80,3 +80,10 @@ def test_q7_public_setups_start_at_zero_unmirrored_whatever_the_overrides(setup,
     assert (make().q_init, make().mirror) == (0.0, False)
     with pytest.raises(TypeError, match=field):
         make(**{field: {"mirror": True, "q_init": 1.0}[field]})
+
+
+def test_q7_every_path_row_is_a_config_named_by_its_key(search_record):
+    study = cartpole_study.CartPoleStudy()
+    a = cartpole_setups.assignment_config(search_record, study.seeds, study.eval_seed_base)
+    rows = cartpole_setups.path_configs(a, ours_config(seeds=study.seeds), 700)
+    assert [c.name for _, _, c in rows] == [key for key, _, _ in rows]

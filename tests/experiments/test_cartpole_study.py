@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import re
 
 import numpy as np
 import pytest
@@ -11,7 +12,7 @@ from bellman import schema
 from bellman.experiments import cartpole_stats, cartpole_study
 from bellman.experiments.cartpole import ours_config
 from bellman.experiments.cartpole_workers import run_local
-from bellman.learning.schedules import Constant
+from bellman.learning.schedules import Constant, LinearDecay
 
 
 @pytest.fixture(scope="module")
@@ -111,3 +112,24 @@ def test_q7_decay_episodes_is_where_the_assignments_schedules_stop_moving(small_
     assert isinstance(fixed.config.alpha, Constant) and isinstance(fixed.config.epsilon, Constant)
     a = dataclasses.replace(small_study, assignment=fixed).to_dict()["assignment_setup"]
     assert (a["decay_episodes"], a["collapses_during_decay"]) == (0, 0)
+
+
+def test_q7_decay_episodes_follows_whichever_schedule_moves_longest(small_study):
+    config = small_study.assignment.config
+    n = config.n_episodes
+    slow, fixed = LinearDecay(start=0.5, end=0.1, steps=7), Constant(value=0.1)
+    for alpha, epsilon in [(slow, fixed), (fixed, slow)]:
+        run = dataclasses.replace(
+            small_study.assignment, config=config.replace(alpha=alpha, epsilon=epsilon)
+        )
+        a = dataclasses.replace(small_study, assignment=run).to_dict()["assignment_setup"]
+        assert a["decay_episodes"] == max(_last_change(alpha, n), _last_change(epsilon, n))
+
+
+def test_q7_study_error_prints_the_evaluation_resets_it_would_use():
+    study = cartpole_study.CartPoleStudy()
+    base = 2_000_050
+    with pytest.raises(ValueError, match="eval_seed_base") as info:
+        cartpole_study.CartPoleStudy(eval_seed_base=base)
+    first, last = map(int, re.search(r"resets (\d+)\.\.(\d+)", str(info.value)).groups())
+    assert (first, last) == (base, base + study.eval_episodes - 1)

@@ -58,3 +58,13 @@ def test_q7_two_worker_processes_give_the_same_bits_as_one():
 def test_q7_run_many_refuses_bad_arguments_by_name(configs, workers, name):
     with pytest.raises(ValueError, match=f"^{re.escape(name)}"):
         cartpole_workers.run_many(configs, workers=workers)
+
+
+def test_q7_a_failing_worker_process_is_named_in_the_error(tmp_path, monkeypatch):
+    broken = tmp_path / "python"  # reads its share, then fails as a crashed worker would
+    broken.write_text("#!/bin/sh\ncat > /dev/null\nexit 3\n")
+    broken.chmod(0o755)
+    monkeypatch.setattr(cartpole_workers.sys, "executable", str(broken))
+    config = ours_config(n_episodes=4, seeds=(0, 1), eval_episodes=1)
+    with pytest.raises(RuntimeError, match=r"worker process \(1 of 2\).*exit code 3"):
+        cartpole_workers.run_many([config], 2)

@@ -367,3 +367,13 @@ def test_q6_fragment_records_the_evaluations_and_closed_forms_at_its_tolerance()
         "0.5": closed_form_values(world, 0.5).target,
         "0.9": closed_form_values(world, G).target,
     }
+
+
+@pytest.mark.parametrize("interpretation", ["in", "enter"])
+def test_q6_closed_form_holds_with_special_cells_on_the_last_column(interpretation):
+    world = Gridworld(size=4, a=(1, 3), a_prime=(3, 1), b=(2, 0), b_prime=(0, 0),
+                      reward_a=6.0, reward_b=4.0, interpretation=interpretation)  # fmt: skip
+    for gamma in (0.5, 0.9):
+        cf = closed_form_values(world, gamma)
+        want = world.grid(policy_iteration(world.to_mdp(gamma)).values)
+        assert_allclose(cf.values, want, rtol=1e-10, atol=1e-10)

@@ -300,3 +300,8 @@ def test_q3_study_records_the_cycles_and_cells_the_report_reads(study):
 
 def test_q3_study_is_deterministic():
     assert dumps_json(run(PolicyEvaluationConfig())) == dumps_json(run(PolicyEvaluationConfig()))
+
+
+def test_repeated_action_value_names_the_world_it_refuses():
+    with pytest.raises(ValueError, match=r"^world must .*got 'grid' \(str\)"):
+        repeated_action_value("grid", (0, 0), "north", 0.9)

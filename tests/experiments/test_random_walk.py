@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -265,3 +266,16 @@ def _one_episode_batch():
 def test_ec_bad_input_is_named(make, match):
     with pytest.raises((ValueError, TypeError), match=match):
         make()
+
+
+@pytest.mark.parametrize(
+    "call, name, bad",
+    [
+        (lambda bad: episode_length_moments(5, bad), "start", 5),
+        (lambda bad: rms_totals(SMALL, bad, n_step_td_batch, (1,)), "batches", "b"),
+        (lambda bad: rms_totals(bad, [], n_step_td_batch, (1,)), "config", "small"),
+    ],
+)
+def test_random_walk_errors_name_the_parameter_and_show_the_bad_value(call, name, bad):
+    with pytest.raises(ValueError, match=rf"^{name} must .*got {re.escape(repr(bad))}"):
+        call(bad)
