@@ -402,3 +402,37 @@ def test_q3_a_wrong_answer_is_judged_against_the_declared_readings_values(weight
     r = grade(write(tmp_path, data), weights)["q3_v_uniform"]
     assert "no recognised mistake explains them" in r.output
     assert r.score == pytest.approx(22 / 25 * r.max_score)
+
+
+def test_a_parts_score_is_its_share_of_the_points_at_four_decimals(weights, tmp_path):
+    """A TA's points of many decimals: the score keeps four, as Gradescope shows them."""
+    few = dataclasses.replace(weights, points={**weights.points, "q3_v_uniform": 0.123456})
+    table = np.asarray(key.grid_values("enter", "uniform")).copy()
+    table[0, :3] += 7.0
+    data = {"gridworld": {"interpretation": "enter", "v_uniform": table.tolist()}}
+    r = grade(write(tmp_path, data), few)["q3_v_uniform"]
+    assert r.score == round(22 / 25 * 0.123456, 4)
+
+
+@pytest.mark.parametrize(
+    ("part", "data"),
+    [
+        ("ec_n_step_rms", {"random_walk": {"n_step_rms": "a table"}}),
+        ("ec_lambda_return_rms", {"random_walk": {"lambda_return_rms": [1, 2]}}),
+        ("q6_policy_star", {"gridworld": {"policy_star": [["north"] * 5] * 5}}),
+    ],
+)
+def test_every_part_result_carries_its_part_and_title_whatever_the_answer(
+    part, data, weights, tmp_path
+):
+    """The part's key, and a title naming the field of answers.json it grades."""
+    r = parts.grade(load(write(tmp_path, data)), weights, (part,))[0]
+    ((section, answer),) = data.items()
+    assert r.part == part and f"{section}.{next(iter(answer))}" in r.name
+    assert r.score < r.max_score
+
+
+def test_q6_a_q_star_of_a_known_wrong_shape_is_told_how_to_fix_it(weights, tmp_path):
+    q = np.asarray(key.optimal("in").q).T.tolist()  # 4x25: transposed
+    r = grade(write(tmp_path, {"gridworld": {"q_star": q}}), weights)["q6_q_star"]
+    assert r.score == 0 and "has shape 4x25" in r.output and "transpose" in r.output
