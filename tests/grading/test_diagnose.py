@@ -95,3 +95,10 @@ def test_off_entries_names_the_cells_but_no_number_of_the_key(weights):
     assert not any(f"{v:.2f}" in text for v in ref.ravel())
     many = diagnose.off_entries(ref + 1, ref, weights.atol)
     assert many.count("][") == 6 and many.endswith(" ...)")
+
+
+def test_mixed_cells_counts_a_cell_exactly_atol_away_as_matching():
+    """The tolerance is inclusive for either reading, as in every other comparison."""
+    first, second = np.zeros(2), np.ones(2)
+    answer = np.array([0.25, 0.75])  # exactly 0.25 from first, then from second
+    assert diagnose.mixed_cells(answer, first, second, 0.25) == ([(0,)], [(1,)])

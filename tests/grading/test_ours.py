@@ -111,3 +111,10 @@ def test_q7_our_answers_and_our_agent_score_full_marks(tmp_path, gallery, weight
     assert [r.part for r in results] == list(PARTS)
     for r in results:
         assert r.score == r.max_score, (r.name, r.output)
+
+
+def test_write_ours_includes_the_rms_tables_unless_told_not_to(tmp_path, monkeypatch):
+    study = {"n_step_rms": {"1": {"0.1": 0.3}}, "lambda_return_rms": {"0": {"0.1": 0.4}}}
+    monkeypatch.setattr(ours.random_walk, "run", lambda: SimpleNamespace(to_dict=lambda: study))
+    folder = ours.write_ours(tmp_path / "o", policy=False)
+    assert json.loads((folder / "answers.json").read_text())["random_walk"] == study

@@ -214,3 +214,8 @@ def test_q7_a_folder_too_large_is_not_run(tmp_path, run):
     (tmp_path / "weights.bin").write_bytes(bytes(3 << 20))
     result = run(tmp_path, folder_mb=2)
     assert result.status == "folder" and "more than 2 MB" in result.reason
+
+
+def test_q7_a_reason_with_bytes_that_are_not_utf8_is_still_reported():
+    run = play(FakeChannel(ready=("E", b"ValueError: \xff\xfe")), [0], LIMITS, make)
+    assert run.status == "error" and "ValueError: \ufffd" in run.reason
