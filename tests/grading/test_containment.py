@@ -425,3 +425,16 @@ def test_trying_a_level_closes_every_descriptor_it_opened_even_number_0():
     finally:
         os.dup2(saved, 0)
         os.close(saved)
+
+
+@LINUX
+@pytest.mark.skipif(shutil.which("kill") is None, reason="needs kill(1)")
+def test_kill_uid_out_of_rounds_says_whether_a_process_of_the_uid_is_left():
+    """With no round to kill in, it only looks: our own uid runs this test, a free one nothing."""
+    assert containment.kill_uid(os.getuid(), rounds=0) is False
+    used = set()
+    for name in filter(str.isdigit, os.listdir("/proc")):
+        with contextlib.suppress(OSError):
+            used.add(os.stat(f"/proc/{name}").st_uid)
+    free = next(u for u in containment.UIDS if u not in used)
+    assert containment.kill_uid(free, rounds=0) is True
