@@ -405,7 +405,7 @@ def test_q3_a_wrong_answer_is_judged_against_the_declared_readings_values(weight
 
 
 def test_a_parts_score_is_its_share_of_the_points_at_four_decimals(weights, tmp_path):
-    """A TA's points of many decimals: the score keeps four, as Gradescope shows them."""
+    """A TA's points of many decimals: the score keeps four (docs/submission-gradescope.md)."""
     few = dataclasses.replace(weights, points={**weights.points, "q3_v_uniform": 0.123456})
     table = np.asarray(key.grid_values("enter", "uniform")).copy()
     table[0, :3] += 7.0
