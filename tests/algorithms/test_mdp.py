@@ -197,7 +197,7 @@ def test_q2_expected_steps_are_the_neumann_series_and_xi_their_maximum(episodic_
         S, Qn = S + Qn @ S, Qn @ Qn
     m = S @ mdp.nonterminal
     assert_allclose(expected_steps(mdp, pi), m, rtol=1e-6, atol=1e-9)
-    if improper_states(mdp).size == 0:
+    if improper_states(mdp).size == 0 and mdp.n_actions**mdp.n_states <= 81:  # every policy
         best = np.zeros(mdp.n_states)
         for acts in np.ndindex(*(mdp.n_actions,) * mdp.n_states):
             best = np.maximum(best, expected_steps(mdp, deterministic_policy(mdp, list(acts))))

@@ -24,6 +24,7 @@ def test_q7_a_seed_is_its_own_run_whatever_runs_beside_it():
     assert not np.array_equal(results[0].seeds[1].frames, alone[0].frames)  # mirror=False differs
 
 
+@pytest.mark.slow  # three processes that each import the package and numba: about 3 s
 def test_q7_worker_processes_run_each_seed_alone_on_the_callers_bellman(tmp_path, monkeypatch):
     shadow = tmp_path / "bellman"  # another bellman first on the path must not be the workers'
     shadow.mkdir()
