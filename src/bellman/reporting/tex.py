@@ -165,6 +165,11 @@ def escape(text: str) -> str:
     return "".join(repl.get(ch, ch) for ch in str(text))
 
 
+#: The column-spec prefix of a text column set ragged right (``>{...}p{width}``): a justified
+#: narrow column stretches its spaces.
+RAGGED = r">{\raggedright\arraybackslash}"
+
+
 def tabular(
     header: Sequence[str] | None,
     rows: Sequence[Sequence[Any]],

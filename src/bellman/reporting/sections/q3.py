@@ -16,7 +16,16 @@ import numpy as np
 
 from bellman.envs.gridworld import Gridworld
 from bellman.reporting.claims import Claims
-from bellman.reporting.tex import escape, fmt, fmt_int, fmt_sci, grid_tabular, macro, tabular
+from bellman.reporting.tex import (
+    RAGGED,
+    escape,
+    fmt,
+    fmt_int,
+    fmt_sci,
+    grid_tabular,
+    macro,
+    tabular,
+)
 from bellman.schema import read
 
 _WORLD = Gridworld()
@@ -106,7 +115,7 @@ def _policy_table(results: dict[str, Any]) -> str:
         "\\#cells above uniform",
     ]
     # The policies' names wrap in their column: on one line the table is wider than the page.
-    return tabular(header, rows, align=r">{\raggedright\arraybackslash}p{4.3cm}rrrrrr")
+    return tabular(header, rows, align=f"{RAGGED}p{{4.3cm}}rrrrrr")
 
 
 def _gamma_table(results: dict[str, Any]) -> str:

@@ -23,7 +23,7 @@ import numpy as np
 
 from bellman.envs.gridworld import ACTIONS, Gridworld
 from bellman.reporting.claims import Claims
-from bellman.reporting.tex import fmt, fmt_int, fmt_sci, grid_tabular, macro, tabular
+from bellman.reporting.tex import RAGGED, fmt, fmt_int, fmt_sci, grid_tabular, macro, tabular
 from bellman.schema import read
 
 _ARROWS = {
@@ -104,8 +104,7 @@ def _trajectory_table(trajectories: list[dict[str, Any]], v: np.ndarray) -> str:
         r"$+\,\gamma^{H} v_*(s_H)$",
         r"$v_*(s_0)$",
     ]
-    ragged = r">{\raggedright\arraybackslash}"
-    align = f"rl{ragged}p{{0.37\\linewidth}}{ragged}p{{0.13\\linewidth}}rrr"
+    align = f"rl{RAGGED}p{{0.37\\linewidth}}{RAGGED}p{{0.13\\linewidth}}rrr"
     return tabular(header, rows, align=align)
 
 

@@ -13,7 +13,16 @@ import math
 from typing import Any
 
 from bellman.reporting.claims import Claims
-from bellman.reporting.tex import escape, fmt, fmt_int, fmt_param, macro, schedule_tex, tabular
+from bellman.reporting.tex import (
+    RAGGED,
+    escape,
+    fmt,
+    fmt_int,
+    fmt_param,
+    macro,
+    schedule_tex,
+    tabular,
+)
 
 #: Macro name part of each step of the path (letters only).
 PATH_NAMES = {
@@ -93,10 +102,6 @@ ASSIGNMENT_FIELDS = (
 )  # fmt: skip
 PUBLIC_FIELDS = ("Seeds", "MeetBar", "AllFiveHundred", "Solved", "SolveMedian")
 PATH_FIELDS = ("MeetBar", "AllFiveHundred", "SolveMedian")
-
-
-#: A text column set ragged right (a justified narrow column stretches its spaces).
-RAGGED = r">{\raggedright\arraybackslash}"
 
 
 def _hyper_table(columns: list[tuple[str, dict[str, Any]]]) -> str:
