@@ -8,6 +8,7 @@ question.
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import re
 import sys
@@ -131,3 +132,21 @@ def rng():
     import numpy as np
 
     return np.random.default_rng(20200424)
+
+
+@pytest.fixture(scope="session")
+def afresh():
+    """``afresh("bellman.x")``: the module run again, in a new module object beside the first.
+
+    What a module builds at import (the schema's declarations, the CartPole search's candidates)
+    runs before mutmut switches a mutant on; running it afresh lets a test see such a mutant,
+    and leaves ``sys.modules`` alone.
+    """
+
+    def run(name: str):
+        spec = importlib.util.find_spec(name)
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        return module
+
+    return run

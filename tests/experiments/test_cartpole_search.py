@@ -32,11 +32,8 @@ def test_q7_the_recorded_search_chose_by_its_rule_on_tuning_seeds_only(search_re
     assert same == []  # the judged setup is the chosen candidate, on other seeds
 
 
-def test_q7_the_candidates_declared_afresh_are_the_recorded_configs(search_record):
-    # the module run again beside the imported one: CANDIDATES is built at import
-    spec = importlib.util.find_spec(cartpole_search.__name__)
-    fresh = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(fresh)
+def test_q7_the_candidates_declared_afresh_are_the_recorded_configs(search_record, afresh):
+    fresh = afresh(cartpole_search.__name__)  # CANDIDATES is built at import
     rows = search_record["candidates"]
     assert len(rows) == len(fresh.CANDIDATES)
     for k, row in enumerate(rows):

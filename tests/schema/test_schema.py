@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import copy
-import importlib.util
 import json
 import math
 import os
@@ -176,15 +175,9 @@ def test_the_doc_command_prints_the_answer_key_page(capsys):
 
 
 @pytest.fixture(scope="module")
-def declared_afresh() -> list[schema.Section]:
+def declared_afresh(afresh) -> list[schema.Section]:
     """Each section's declaration run again, in new module objects beside the imported ones."""
-    fresh = []
-    for name in schema.SECTIONS:
-        spec = importlib.util.find_spec(f"bellman.schema.{name}")
-        module = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(module)
-        fresh.append(module.SECTION)
-    return fresh
+    return [afresh(f"bellman.schema.{name}").SECTION for name in schema.SECTIONS]
 
 
 def test_the_answer_key_page_documents_each_section_as_declared(declared_afresh):
