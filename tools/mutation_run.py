@@ -44,8 +44,6 @@ from collections import defaultdict
 from fnmatch import fnmatch
 from pathlib import Path
 
-from scipy.stats import binomtest
-
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "src" / "bellman"
 #: Equivalent mutants: ``mutation/equivalent.md`` and ``mutation/equivalent-*.md`` (per layer).
@@ -226,6 +224,8 @@ def draw_sample(names: list[str], selectors: list[str], n: int, seed: int) -> di
 
 def wilson(k: int, n: int) -> tuple[float, float]:
     """The 95% Wilson score interval for ``k`` kills of ``n`` (scipy.stats.binomtest)."""
+    from scipy.stats import binomtest  # here, not at import: scipy.stats takes ~1.5 s to load
+
     ci = binomtest(k, n).proportion_ci(confidence_level=0.95, method="wilson")
     return float(ci.low), float(ci.high)
 
