@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ast
+import dataclasses
 import json
 import re
 from pathlib import Path
@@ -141,10 +142,13 @@ def test_q7_config_refuses_bad_fields_by_name(changes, match):
         ours_config().replace(**changes)
 
 
-def test_q7_evaluation_refuses_seeds_past_32_bits_and_bad_tables():
+def test_q7_evaluation_takes_exactly_the_32_bit_seeds_and_refuses_bad_tables():
     d = ours_config().discretizer()
-    with pytest.raises(ValueError, match=r"seeds\[0\]"):
-        cartpole_evaluation.evaluate(np.zeros((d.n_states, 2)), d, [2**32])
+    q = np.zeros((d.n_states, 2))
+    assert cartpole_evaluation.evaluate(q, d, [0, cartpole.MAX_SEED]).min() >= 1  # both ends
+    for bad in (-1, 2**32):
+        with pytest.raises(ValueError, match=r"seeds\[0\]"):
+            cartpole_evaluation.evaluate(q, d, [bad])
     with pytest.raises(ValueError, match="q must be"):
         cartpole_evaluation.evaluate(np.zeros((3, 2)), d, [0])
 
@@ -211,6 +215,11 @@ def test_q7_summary_counts_evaluations_of_exactly_the_episode_cap_as_full():
     ]
     out = cartpole.CartPoleResult(config, seeds).summary()
     assert out["eval_all_500"] is True and out["eval_seeds_all_500"] == 2
+    bar = cartpole.ASSIGNMENT_FRAMES  # exactly the bar meets it, one frame short does not
+    for low, meets in ((bar, True), (bar - 1, False)):
+        seeds[0] = dataclasses.replace(seeds[0], eval_frames=np.full(config.eval_episodes, low))
+        out = cartpole.CartPoleResult(config, seeds).summary()
+        assert out["eval_all_at_least_200"] is meets and out["eval_all_500"] is False
 
 
 @pytest.mark.parametrize(

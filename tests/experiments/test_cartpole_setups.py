@@ -55,6 +55,12 @@ def test_q7_public_rounding_buckets_are_an_equal_width_grid(v, n):
         assert int(np.searchsorted(edges, v, side="right")) == bucket
 
 
+def test_q7_rounding_bounds_refuses_bounds_of_another_length_than_bins():
+    for low, high in [((0, 0, 0), (1, 1, 1, 1)), ((0, 0, 0, 0), (1, 1, 1))]:
+        with pytest.raises(ValueError, match="shorter|longer"):
+            cartpole_setups.rounding_bounds((1, 1, 6, 3), low, high)
+
+
 PUBLIC = {
     "chan": (cartpole_setups.chan_config, (1, 1, 6, 3)),
     "mutsch": (cartpole_setups.mutsch_config, (1, 1, 6, 12)),

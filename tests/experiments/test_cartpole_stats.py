@@ -5,6 +5,8 @@ from __future__ import annotations
 import statistics
 
 import numpy as np
+from hypothesis import given
+from hypothesis import strategies as st
 from numpy.testing import assert_allclose, assert_array_equal
 
 from bellman import schema
@@ -47,6 +49,14 @@ def test_q7_curves_keep_every_seed_to_the_end():
     # the means are taken in float64 whatever the frames' dtype (float16 overflows at 65504)
     assert_array_equal(cartpole_stats.trailing_mean(np.full(300, 500, np.float16)), 500.0)
     assert len(out["frames_q3"]) == 300
+
+
+@given(frames=st.lists(st.integers(0, 500), min_size=1, max_size=12), bar=st.integers(1, 500))
+def test_q7_keeping_from_is_the_first_episode_of_the_final_stretch_at_the_bar(frames, bar):
+    starts = [k for k in range(1, len(frames) + 1) if all(f >= bar for f in frames[k - 1 :])]
+    assert cartpole_stats.keeping_from(frames, bar) == (starts[0] if starts else None)
+    hits = [k for k, f in enumerate(frames, 1) if f >= bar]
+    assert cartpole_stats.first_reaching(frames, bar) == (hits[0] if hits else None)
 
 
 def test_q7_run_stats_stretches_and_bar_per_seed():

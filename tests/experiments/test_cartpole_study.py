@@ -126,6 +126,22 @@ def test_q7_decay_episodes_follows_whichever_schedule_moves_longest(small_study)
         assert a["decay_episodes"] == max(_last_change(alpha, n), _last_change(epsilon, n))
 
 
+def test_q7_study_rechecks_the_candidate_its_search_record_chose(monkeypatch, search_record):
+    asked = []
+
+    class Asked(Exception):
+        pass
+
+    def candidate_config(k, *args, **kw):
+        asked.append(k)
+        raise Asked  # stop the study here: the candidate asked for is all this checks
+
+    monkeypatch.setattr(cartpole_study.cartpole_search, "candidate_config", candidate_config)
+    with pytest.raises(Asked):
+        cartpole_study.run(cartpole_study.CartPoleStudy(recheck=True, workers=1))
+    assert asked == [search_record["chosen"]]
+
+
 def test_q7_study_error_prints_the_evaluation_resets_it_would_use():
     study = cartpole_study.CartPoleStudy()
     base = 2_000_050

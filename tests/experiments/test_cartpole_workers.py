@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import io
 import re
+import sys
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -50,6 +53,54 @@ def test_q7_two_worker_processes_give_the_same_bits_as_one():
         for x, y in zip(a.seeds, b.seeds, strict=True):
             assert x.seed == y.seed and x.q.tobytes() == y.q.tobytes()
             assert_array_equal(x.eval_frames, y.eval_frames)
+
+
+class InProcessWorker:
+    """A stand-in for ``subprocess.Popen``: the worker's ``python -c`` code run in this process.
+
+    Its standard input is the bytes written before ``stdin.close()``, its output ``stdout``.
+    """
+
+    def __init__(self, args, stdin, stdout, env):
+        assert args[:2] == [sys.executable, "-c"] and env[cartpole_workers.WORKER_ENV] == "1"
+        self.code, self.returncode, self.stdout = args[2], None, io.BytesIO()
+        self.written = io.BytesIO()
+        self.stdin = SimpleNamespace(write=self.written.write, close=self._run)
+
+    def _run(self):
+        saved = sys.stdin, sys.stdout
+        sys.stdin = SimpleNamespace(buffer=io.BytesIO(self.written.getvalue()))
+        sys.stdout = SimpleNamespace(buffer=self.stdout)
+        try:
+            exec(self.code, {})
+            self.returncode = 0
+        except Exception:
+            self.returncode = 1  # as an interpreter dying of the error would
+        finally:
+            sys.stdin, sys.stdout = saved
+        self.stdout.seek(0)
+
+    def wait(self):
+        """The exit code (the code has run by now)."""
+        return self.returncode
+
+    poll = wait
+
+
+def test_q7_run_many_deals_the_seeds_out_and_gathers_each_in_its_place(monkeypatch):
+    monkeypatch.setattr(cartpole_workers.subprocess, "Popen", InProcessWorker)
+    configs = [
+        ours_config(n_episodes=4, seeds=(3, 0, 5, 8), eval_episodes=2),
+        ours_config(seeds=(2,), n_episodes=3, eval_episodes=1),
+    ]
+    want = cartpole_workers.run_local(configs)
+    for workers in (2, 3):
+        got = cartpole_workers.run_many(configs, workers)
+        for a, b in zip(want, got, strict=True):
+            assert b.config == a.config and len(b.seeds) == len(a.seeds)
+            for x, y in zip(a.seeds, b.seeds, strict=True):
+                assert x.seed == y.seed and x.q.tobytes() == y.q.tobytes()
+                assert_array_equal(x.eval_frames, y.eval_frames)
 
 
 @pytest.mark.parametrize(
