@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from bellman import schema
-from bellman.experiments import cartpole_stats, cartpole_study
+from bellman.experiments import cartpole_search, cartpole_stats, cartpole_study
 from bellman.experiments.cartpole import ours_config
 from bellman.experiments.cartpole_workers import run_local
 from bellman.learning.schedules import Constant, LinearDecay
@@ -127,19 +127,20 @@ def test_q7_decay_episodes_follows_whichever_schedule_moves_longest(small_study)
 
 
 def test_q7_study_rechecks_the_candidate_its_search_record_chose(monkeypatch, search_record):
-    asked = []
-
-    class Asked(Exception):
+    class Batch(Exception):
         pass
 
-    def candidate_config(k, *args, **kw):
-        asked.append(k)
-        raise Asked  # stop the study here: the candidate asked for is all this checks
+    def run_many(configs, workers):
+        raise Batch(configs)  # stop at the batch: which configs it holds is all this checks
 
-    monkeypatch.setattr(cartpole_study.cartpole_search, "candidate_config", candidate_config)
-    with pytest.raises(Asked):
-        cartpole_study.run(cartpole_study.CartPoleStudy(recheck=True, workers=1))
-    assert asked == [search_record["chosen"]]
+    monkeypatch.setattr(cartpole_study, "run_many", run_many)
+    chosen = cartpole_search.candidate_config(search_record["chosen"])
+    for recheck in (True, False):
+        with pytest.raises(Batch) as batch:
+            cartpole_study.run(cartpole_study.CartPoleStudy(recheck=recheck, workers=1))
+        configs = batch.value.args[0]
+        assert (configs[0] == chosen) is recheck and configs.count(chosen) == recheck
+    assert chosen.seeds == cartpole_search.TUNING_SEEDS
 
 
 def test_q7_study_error_prints_the_evaluation_resets_it_would_use():
