@@ -5,6 +5,7 @@ from __future__ import annotations
 import io
 import re
 import sys
+import traceback
 from types import SimpleNamespace
 
 import numpy as np
@@ -75,6 +76,7 @@ class InProcessWorker:
             exec(self.code, {})
             self.returncode = 0
         except Exception:
+            traceback.print_exc()
             self.returncode = 1  # as an interpreter dying of the error would
         finally:
             sys.stdin, sys.stdout = saved
