@@ -302,6 +302,8 @@ def test_q3_study_is_deterministic():
     assert dumps_json(run(PolicyEvaluationConfig())) == dumps_json(run(PolicyEvaluationConfig()))
 
 
-def test_repeated_action_value_names_the_world_it_refuses():
+def test_repeated_action_value_names_the_world_and_the_start_it_refuses():
     with pytest.raises(ValueError, match=r"^world must .*got 'grid' \(str\)"):
         repeated_action_value("grid", (0, 0), "north", 0.9)
+    with pytest.raises(ValueError, match=r"^start must .*got \(5, 0\)"):
+        repeated_action_value(W, (5, 0), "north", 0.9)

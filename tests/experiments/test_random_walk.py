@@ -16,6 +16,7 @@ from bellman.experiments.random_walk import (
     BiasVarianceConfig,
     RandomWalkConfig,
     episode_batches,
+    episode_length_check,
     episode_length_moments,
     key,
     minimizers,
@@ -127,6 +128,17 @@ def test_ec_episode_length_moments_solve_the_walk(n, data):
     assert_allclose([mean, var], [h[start], m[start] - h[start] ** 2], rtol=1e-9, atol=1e-9)
 
 
+@pytest.mark.parametrize(("n_states", "n_runs"), [(1, 2), (3, 50), (5, 3)])
+def test_ec_episode_length_check_measures_the_gap_in_standard_errors(n_states, n_runs):
+    """The gap in standard errors, whatever their size (se = 0 only on the one-state walk)."""
+    cfg = RandomWalkConfig(n_states=n_states, n_runs=n_runs, n_episodes=2)
+    mean, var = episode_length_moments(n_states, n_states // 2)
+    se = np.sqrt(var / (2 * n_runs))
+    out = episode_length_check(cfg, mean + 0.5)
+    assert out["standard_error"] == pytest.approx(se, rel=1e-12)
+    assert out["z"] == (pytest.approx(0.5 / se, rel=1e-12) if var else 0.0)
+
+
 @given(st.lists(st.integers(0, 3), min_size=1, max_size=8))
 def test_ec_minimizers_and_shared_runs_list_every_tie(values):
     params = list(range(10, 10 + len(values)))
@@ -204,6 +216,7 @@ def test_ec_bias_variance_tables_and_what_they_record(undeclared):
     # lambda = 0 is the one-step return, whatever the estimate
     for name in BV.estimates:
         assert_allclose(res.lambda_bias[name][0], res.n_step_bias[name][0], atol=1e-12)
+        assert_allclose(res.lambda_variance[name][0], res.n_step_variance[name][0], rtol=1e-9)
 
 
 def test_ec_value_estimates_by_their_documented_seeds():
@@ -250,6 +263,7 @@ def _one_episode_batch():
         (lambda: minimizers([1], [[0.5]]), "^values must"),
         (lambda: rms_totals(SMALL, 5, None, (1,)), "batches.*non-empty"),
         (lambda: start_returns(_one_episode_batch(), np.zeros(6), (0,), (0.5,)), "^ns"),
+        (lambda: start_returns(_one_episode_batch(), np.zeros(6), (1,), (0.5,), -0.5), "^gamma"),
         (lambda: minimizers([1, 2], [0.5]), "params and values"),
         (lambda: shared_runs([1, 2], [0.5]), "params and values"),
         (lambda: run(BiasVarianceConfig()), "config.*RandomWalkConfig"),
