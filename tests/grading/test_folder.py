@@ -105,3 +105,21 @@ def test_a_file_replaced_after_it_was_listed_is_refused_unfollowed(
     made = copy_folder(src, tmp_path / "dst", max_bytes=1 << 20)
     assert files(made.folder) == ["answers.json", "data/deep/table.bin"]
     assert len(made.refused) == 1 and made.refused[0].startswith("policy.py ")
+
+
+def test_a_folder_that_cannot_be_listed_is_named_and_the_rest_copied(src, tmp_path, monkeypatch):
+    real_scandir, shut = os.scandir, {str(src / "data" / "deep"), str(tmp_path / "empty")}
+
+    def scandir(path):
+        if str(path) in shut:
+            raise PermissionError(13, "Permission denied")
+        return real_scandir(path)
+
+    monkeypatch.setattr(os, "scandir", scandir)
+    made = copy_folder(src, tmp_path / "dst", max_bytes=1 << 20)
+    assert len(made.refused) == 1 and made.refused[0].startswith("data/deep/ ")
+    assert "could not be listed (Permission denied)" in made.refused[0]
+    assert files(made.folder) == ["answers.json", "policy.py"]
+    (tmp_path / "empty").mkdir()
+    made = copy_folder(tmp_path / "empty", tmp_path / "top", max_bytes=1 << 20)
+    assert made.refused[0].startswith("the folder could not be listed")
