@@ -61,8 +61,9 @@ def test_valid_replies_are_read_back_in_order_however_they_are_split(replies):
         data = b"".join(frame(r) for r in replies)
         for i in range(0, len(data), 7):  # written in small pieces
             os.write(rep_w, data[i : i + 7])
-        for r in replies:
+        for count, r in enumerate(replies, start=1):
             assert channel.read(soon()) == (chr(r[0]), r[1:])
+            assert channel.frames == count  # the replies read so far
     finally:
         os.close(rep_r)
         os.close(rep_w)
