@@ -147,6 +147,8 @@ def test_q7_a_runner_that_fails_before_it_is_set_up_is_tried_once_more(
         "n = len(open(count).read()) if os.path.exists(count) else 0\n"
         "open(count, 'a').write('x')\n"
         f"if n < {failures}:\n"
+        "    sys.stderr.buffer.write(b'\\xff\\xfe not UTF-8\\n')\n"  # read all the same
+        "    sys.stderr.flush()\n"
         "    sys.exit('unshare: sigprocmask unblock failed: Invalid argument')\n"
         f"sys.argv = [{str(real)!r}, *sys.argv[1:]]\n"
         f"runpy.run_path({str(real)!r}, run_name='__main__')\n"
