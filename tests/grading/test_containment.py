@@ -251,6 +251,35 @@ def test_every_process_of_a_uid_is_killed_and_its_files_removed(tmp_path):
         lease.release()
 
 
+@ROOT_ONLY
+@LINUX
+def test_killing_a_uids_processes_keeps_the_kill_helpers_complaints_off_the_graders_output(
+    monkeypatch, capfd
+):
+    """A ``kill`` that complains (a process gone in between, say) says nothing on our stderr."""
+    real = shutil.which("kill")
+    helper = Path(tempfile.mkdtemp())
+    try:
+        helper.chmod(0o755)  # the leased uid runs it
+        (helper / "kill").write_text(
+            f'#!/bin/sh\necho "kill: (-1) complains" >&2\nexec {real} "$@"\n'
+        )
+        (helper / "kill").chmod(0o755)
+        monkeypatch.setenv("PATH", f"{helper}:{os.environ['PATH']}")
+        lease = containment.UidLease()
+        try:
+            uid = lease.uid
+            sleeper = subprocess.Popen(["sleep", "30"], user=uid, group=uid, extra_groups=[])
+            capfd.readouterr()
+            assert containment.kill_uid(uid)
+            assert sleeper.wait(timeout=5) == -signal.SIGKILL
+            assert "complains" not in capfd.readouterr().err
+        finally:
+            lease.release()
+    finally:
+        shutil.rmtree(helper)
+
+
 def test_removing_a_users_files_removes_its_links_without_following_them(tmp_path):
     shared, outside = tmp_path / "shared", tmp_path / "outside.txt"
     shared.mkdir()
