@@ -257,6 +257,7 @@ def test_q3_compared_numbers_are_printed_alike(gridworld_results, macros, digits
     pairs = [(f"QThreeRec{n}Sum", f"QThreeRec{n}V") for n in ("Uniform", "Up", "UniformAtA")]
     pairs += [("QThreeNegMean", "QThreeNegRho"), ("QThreeLongRunMeanMax", "QThreeLongRunRhoMax")]
     pairs += [("QThreeUpMean", "QThreeUniformMean"), ("QThreeUpAtA", "QThreeUniformAtA")]
+    pairs += [("QThreeNorthWallTop", "QThreeHandAtB")]  # two cycles' closed-form values
     pairs += [
         ("QThreeSmallGammaAtB", "QThreeSmallGammaRestMax"),
         ("QThreeSpreadMin", "QThreeSpreadMax"),
@@ -345,6 +346,12 @@ FLIPS = {
 #: More edits at a claim's boundary: the predicate's comparison is strict.
 EDGES = [
     ("q3-walls-outweigh-a-b", _set(("long_run", "uniform", "average_reward"), 0.0)),
+    (
+        "q3-walls-outweigh-a-b",
+        lambda r: _g(r)["long_run"]["uniform"].update(
+            wall_cost=-_g(r)["long_run"]["uniform"]["income_ab"]
+        ),
+    ),
     ("q3-uniform-a-below-reward", _set_cell(("v_uniform",), AP, 0.0)),
     (
         "q3-uniform-edges-below-inward",
