@@ -125,6 +125,13 @@ def test_read_returns_the_declared_value_from_any_part_of_the_results(contract_o
     assert by_text == schema.declaration(("gridworld", "trajectories", 1, "start"))
 
 
+def test_an_index_past_a_leafs_axes_is_below_the_leaf():
+    assert schema.declaration(("gridworld", "v_star", 1, 2)).key == "gridworld.v_star"
+    for key in (("gridworld", "v_star", 1, 2, 0), ("gridworld", "gamma", 0)):
+        with pytest.raises(schema.SchemaError, match=f"below the leaf gridworld.{key[1]}"):
+            schema.declaration(key)
+
+
 @pytest.mark.parametrize(
     ("edit", "phrase"),
     [
