@@ -323,7 +323,9 @@ def _bootstrap_off_by_tol(results):
 HOLDS_AT_EDGES = [
     ("q6-vi-pi-agree", lambda r: r["gridworld"].update(vi_pi_max_diff=r["gridworld"]["vi_tol"])),
     ("q6-bootstrap-gives-v-star", _bootstrap_off_by_tol),
-]
+    ("q6-stops-at-the-red-line", lambda r: _g(r)["vi_bound_by_gamma"]["0.9"].update(
+        estimate_last=_g(r)["vi_tol"])),
+]  # fmt: skip
 
 
 @pytest.mark.parametrize(("name", "edit"), HOLDS_AT_EDGES)
@@ -348,3 +350,22 @@ def test_q6_claims_judged_against_a_tolerance_record_it(gridworld_results, recor
 def test_q6_the_cycle_claim_records_both_cycles_it_compares(gridworld_results, recorded):
     steps = gridworld_results["gridworld"]["closed_forms"]["in"]["steps"]
     recorded(q6.render(gridworld_results), "q6-a-pays-more", steps["A'->A"], steps["B'->B"])
+
+
+def test_q6_the_walk_claim_records_the_cycle_it_steps_by(gridworld_results, recorded):
+    steps = gridworld_results["gridworld"]["closed_forms"]["in"]["steps"]
+    recorded(q6.render(gridworld_results), "q6-starts-walk-to-a", steps["A'->A"])
+
+
+def test_q6_discounts_print_exactly_and_round_thresholds_without_zeros(gridworld_results, macros):
+    g = gridworld_results["gridworld"]
+    m = macros(q6.render(gridworld_results)["q6_macros.tex"])
+    gammas = {f"QSixGamma{w}": float(k) for k, w in WORDS.items()}
+    for name, gamma in {"QSixGamma": g["v_star_gamma"], **gammas}.items():
+        assert float(m[name]) == gamma, (name, m[name])
+    thresholds = {"QSixTol": g["vi_tol"], "QSixTieTol": g["tie_atol"],
+                  "QSixBoundRounding": q6.BOUND_ROUNDING,
+                  "QSixRatioFloor": _bound(gridworld_results, "0.9", "ratio_floor")}  # fmt: skip
+    for name, x in thresholds.items():
+        assert float(f"{x:.0e}") == x, f"{name}: {x!r} is not a one-digit number"
+        assert "." not in m[name], (name, m[name])
