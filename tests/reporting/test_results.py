@@ -56,6 +56,7 @@ def test_a_fragment_saved_under_a_run_keeps_its_token_beside_the_data(project, m
     ("name", "data", "phrase"),
     [
         ("a/b", {}, "fragment name must be a plain file stem"),
+        ("a\\b", {}, "fragment name must be a plain file stem"),
         (".x", {}, "fragment name must be a plain file stem"),
         ("nb", [1], "fragment data must be a mapping, got list"),
         ("nb", {"g": {1: 2}}, r"fragment nb\.g: keys must be strings, got 1"),
@@ -106,6 +107,9 @@ def test_a_view_names_the_file_and_the_full_key_of_what_is_missing():
     assert [x["x"] for x in rows] == [1, 2]
     assert rows[-1].parts == ("g", "rows", len(rows) - 1)  # a place, counted from the start
     assert ("g.rows[1].x", 2) in log and ("g.k", 3) not in log
+    log.clear()
+    assert v["g"]["rows"][1:][0]["x"] == 2  # read only through a slice
+    assert ("g.rows[1].x", 2) in log
     with pytest.raises(ValueError, match="results must be a mapping"):
         view([1])
     with pytest.raises(ValueError, match="path must be a file path, got 3"):
@@ -129,6 +133,7 @@ def test_lookup_returns_typed_values_and_names_the_key_of_a_bad_one():
     data = view({"g": {"v": [[1, 2], [3, 4]], "n": 2, "f": True, "d": {"0.9": 1.5}}}, "r.json")
     np.testing.assert_array_equal(lookup(data, "g.v", shape=(2, None)), [[1.0, 2.0], [3.0, 4.0]])
     assert lookup(data["g"], "n", "int") == 2 and lookup(data, ("g", "d", "0.9"), "number") == 1.5
+    assert type(lookup(data, "g.n", "int")) is int  # not 2.0, which prints as "2.0"
     for key, kind, extra, phrase in [
         ("g.f", "number", {}, "must be a finite number, got True"),
         ("g.v", None, {"shape": (2, 3)}, r"array of shape \(2, 3\) .* got shape \(2, 2\)"),
