@@ -54,6 +54,12 @@ def test_to_jsonable_refuses_what_json_cannot_hold(bad, phrase):
         to_jsonable(bad)
 
 
+@pytest.mark.parametrize("bad", [np.float64("nan"), np.float32("inf"), np.float64("-inf")])
+def test_dumps_json_refuses_a_non_finite_numpy_scalar(bad):
+    with pytest.raises(ValueError, match=r"(?i)non-finite|not JSON compliant"):
+        dumps_json({"x": [1.0, bad]})  # JSON has no NaN nor Infinity
+
+
 def test_atomic_write_rewrites_only_on_change_and_keeps_the_mtime(tmp_path):
     target = tmp_path / "sub" / "f.json"
     assert atomic_write_json(target, {"b": 1, "a": 2})
