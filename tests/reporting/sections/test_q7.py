@@ -192,3 +192,11 @@ def test_q7_a_missing_or_ill_typed_key_is_named():
 def test_q7_the_error_levels_claim_records_the_episodes_it_checks(recorded):
     results = fixture()
     recorded(q7.render(results), "q7-chain-error-levels", results["chain"]["episodes_to_error"])
+
+
+def test_q7_the_nonnegative_estimates_claim_records_the_rewards_it_checks(recorded):
+    results = fixture()
+    cfg = results["chain"]["config"]
+    out = q7.render(results)
+    name = "q7-chain-estimates-nonnegative"
+    recorded(out, name, cfg["q_init"], cfg["left_reward"], cfg["right_reward"])
