@@ -51,6 +51,7 @@ def test_q7_macros_read_back_to_the_study(results, macros, printed, number):
     results = copy.deepcopy(results)
     cp = results["cartpole"]
     cp["path"]["rows"][1]["change"]["seeds_meeting_bar"] = -2  # a step that loses agents
+    sens_seeds = cp["study"]["sensitivity_seeds"] = [5, 6, 7, 8, 9]
     m = macros(q7_cartpole.render(results)["q7_cartpole_macros.tex"])
     seeds = (int(m["QSevenSeedFirst"]), int(m["QSevenSeedLast"]))
     assert seeds == (min(cp["seeds"]), max(cp["seeds"]))  # the prose writes the range
@@ -70,6 +71,9 @@ def test_q7_macros_read_back_to_the_study(results, macros, printed, number):
     assert float(m["QSevenAsgXEdge"]) == pytest.approx(a["edges"][0][-1], abs=0.05)
     assert int(m["QSevenStudyFrames"].replace(r"\,", "")) == cp["frames_total"]["training"]
     printed(m["QSevenXThreshold"], cp["hyperparameters"]["x_threshold"], "x threshold")
+    sens = (number(m["QSevenSensSeedFirst"])[0], number(m["QSevenSensSeedLast"])[0])
+    assert sens == (min(sens_seeds), max(sens_seeds)) == (5, 9)  # the range, for any count
+    assert int(m["QSevenSensSeeds"]) == len(sens_seeds)
     tune = cp["assignment_search"]["tuning_seeds"]
     tuned = (number(m["QSevenTuneSeedFirst"])[0], number(m["QSevenTuneSeedLast"])[0])
     assert tuned == (min(tune), max(tune)) and len(set(tune)) > 1  # the prose writes the range
@@ -91,6 +95,10 @@ def test_q7_the_assignments_words_record_the_numbers_they_compare(results, recor
     differences = search["summary"]["closest_differences"]
     recorded(out, "q7-search-chosen-differs-in-x", differences)
     recorded(out, "QSevenAsgKeepWords", a["stats"]["n_keeping_bar"], a["stats"]["n_seeds"])
+    recorded(out, "QSevenAsgVerdict", a["stats"]["seeds_meeting_bar"])
+    cp = results["cartpole"]
+    twin = cp["no_mirror"]["stats"]["seeds_all_500"]
+    recorded(out, "QSevenMirrorHelps", cp["stats"]["seeds_all_500"], twin)
 
 
 def test_q7_the_paths_change_words_record_the_change(results, recorded):
@@ -233,18 +241,35 @@ def test_q7_hyperparameter_formatters():
     assert q7_cartpole.solve_stat(123.6, 500, digits=0) == "124"
 
 
-def test_q7_a_step_beyond_the_budget_says_whether_it_comes_down_goes_or_stays(results, macros):
+def test_q7_a_step_beyond_the_budget_says_whether_it_comes_down_goes_or_stays(
+    results, macros, recorded
+):
     r = copy.deepcopy(results)
     rows = r["cartpole"]["path"]["rows"][:4]
     for row, median in zip(rows, (None, None, 120.0, None), strict=True):
         row["summary"]["episodes_median"] = median
     for row in rows[1:]:
         row["change"]["solve_median_ratio"] = None  # a median beyond the budget on either side
-    m = macros(q7_cartpole.render(r)["q7_cartpole_macros.tex"])
+    out = q7_cartpole.render(r)
+    m = macros(out["q7_cartpole_macros.tex"])
     for prev, row in zip(rows, rows[1:], strict=False):
         before, after = prev["summary"]["episodes_median"], row["summary"]["episodes_median"]
-        word = m[f"QSevenPath{q7_cartpole.PATH_NAMES[row['key']]}SolveChange"]
+        name = f"QSevenPath{q7_cartpole.PATH_NAMES[row['key']]}SolveChange"
+        word = m[name]
         if before is None and after is None:
             assert word.startswith("stays beyond")
         else:
             assert word.startswith("comes down" if before is None else "goes beyond")
+        recorded(out, name, before, after)
+
+
+def test_q7_a_step_that_keeps_the_median_says_it_stays_the_same(results, macros, recorded):
+    r = copy.deepcopy(results)
+    before, row = r["cartpole"]["path"]["rows"][:2]
+    before["summary"]["episodes_median"] = row["summary"]["episodes_median"] = 120.0
+    row["change"]["solve_median_ratio"] = 1.0
+    out = q7_cartpole.render(r)
+    name = f"QSevenPath{q7_cartpole.PATH_NAMES[row['key']]}SolveChange"
+    word = macros(out["q7_cartpole_macros.tex"])[name]
+    assert word == "stays the same"  # neither "rises" nor "falls" (by a fold of 1.0)
+    recorded(out, name, 1.0)
