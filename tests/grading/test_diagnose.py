@@ -102,3 +102,18 @@ def test_mixed_cells_counts_a_cell_exactly_atol_away_as_matching():
     first, second = np.zeros(2), np.ones(2)
     answer = np.array([0.25, 0.75])  # exactly 0.25 from first, then from second
     assert diagnose.mixed_cells(answer, first, second, 0.25) == ([(0,)], [(1,)])
+
+
+def test_the_discount_is_refined_only_within_a_hundredth_of_the_grids_best(weights):
+    """The bounded search stays beside the grid's best discount, and its fit is checked."""
+    best = key.GAMMA_GRID[10]
+    probed = []
+
+    def reference(reading, gamma):
+        if gamma not in key.GAMMA_GRID and gamma != key.GAMMA:
+            probed.append(gamma)
+        return np.array([1.0 + abs(gamma - best)])  # never within atol of the answer 0
+
+    view = diagnose.View((), (), np.zeros(1))
+    assert diagnose.best_fit([view], reference, ("in",), None, weights.atol, {}) is None
+    assert probed and all(abs(g - best) <= 0.01 + 1e-12 for g in probed)
