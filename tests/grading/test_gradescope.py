@@ -63,11 +63,13 @@ def test_results_json_is_gradescopes_plain_text_format():
     outputs=st.lists(st.text("ab c", max_size=300), min_size=1, max_size=4),
     name=st.text("q_3", min_size=1, max_size=30),
 )
-def test_the_tables_rules_are_dashes_as_wide_as_its_widest_line(outputs, name):
+def test_the_table_shows_the_feedback_between_rules_as_wide_as_its_widest_line(outputs, name):
     lines = table([PartResult(name, "T", 1.0, 2.0, o) for o in outputs]).splitlines()
     rules = [i for i, line in enumerate(lines) if line and set(line) == {"-"}]
     assert rules == [1, len(lines) - 2]  # under the header and above the total
     assert all(len(lines[i]) == max(map(len, lines)) for i in rules)
+    feedback = [line.split("/ 2", 1)[-1] for line in lines[2:-2]]  # after each "1 / 2"
+    assert " ".join(feedback).split() == " ".join(outputs).split()  # each part's words, no more
 
 
 @given(
