@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import math
 from types import SimpleNamespace
 
 import numpy as np
@@ -42,6 +43,14 @@ def test_q7_the_exported_policy_acts_as_the_table_greedily(obs, tmp_path_factory
     assert act(o) == (0 if q[state, 0] >= q[state, 1] else 1)
 
 
+def test_q7_the_exported_table_records_each_variables_bins_and_edges():
+    """One q row per combination of the bins; each binned variable has bins - 1 edges."""
+    q = np.zeros((DISC.n_states, 2))
+    table = json.loads(json.dumps(ours.policy_table(q, DISC)))
+    assert table["bins"] == list(DISC.bins) and math.prod(table["bins"]) == len(table["q"])
+    assert [len(p["edges"]) + 1 for p in table["plan"]] == [b for b in DISC.bins if b > 1]
+
+
 def test_q7_write_policy_exports_the_trained_table(tmp_path, monkeypatch):
     q = np.arange(2 * cartpole.ours_config().discretizer().n_states, dtype=float).reshape(-1, 2)
     seen = {}
@@ -75,11 +84,14 @@ def test_our_answers_take_the_two_rms_tables_from_the_random_walk_study(monkeypa
     assert ours.our_answers(rms=True)["random_walk"] == study
 
 
-def test_write_ours_exports_the_policy_into_the_folder(tmp_path, monkeypatch):
+def test_write_ours_exports_the_policy_into_the_folder_new_or_existing(tmp_path, monkeypatch):
     exported = []
     monkeypatch.setattr(ours, "write_policy", exported.append)
+    monkeypatch.setattr(ours, "our_answers", lambda rms: {"rms": rms})
     folder = ours.write_ours(tmp_path / "o", rms=False, policy=True)
-    assert exported == [folder]
+    again = ours.write_ours(folder, rms=True, policy=True)  # into the folder it made
+    assert exported == [folder, again] and again == folder
+    assert json.loads((folder / "answers.json").read_text()) == {"rms": True}
 
 
 def test_our_answers_get_full_marks_on_every_part_they_answer(weights, tmp_path):
