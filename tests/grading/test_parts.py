@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
 from bellman.experiments import random_walk as rw
-from bellman.grading import key, parts
+from bellman.grading import containment, key, parts
 from bellman.grading.config import PARTS
 from bellman.grading.sandbox import PolicyRun
 from bellman.grading.submission import GRADED, load
@@ -436,3 +436,64 @@ def test_q6_a_q_star_of_a_known_wrong_shape_is_told_how_to_fix_it(weights, tmp_p
     q = np.asarray(key.optimal("in").q).T.tolist()  # 4x25: transposed
     r = grade(write(tmp_path, {"gridworld": {"q_star": q}}), weights)["q6_q_star"]
     assert r.score == 0 and "has shape 4x25" in r.output and "transpose" in r.output
+
+
+@pytest.mark.parametrize("field", ["v_uniform", "v_up", "v_star"])
+def test_q3_q6_a_flat_list_of_25_values_is_told_to_be_reshaped(field, answers, weights, tmp_path):
+    flat = [v for row in answers["gridworld"][field] for v in row]
+    part = "q6_v_star" if field == "v_star" else f"q3_{field}"
+    r = grade(write(tmp_path, {"gridworld": {field: flat}}), weights, only=(part,))[part]
+    assert r.score == 0 and "has shape 25" in r.output and "reshape" in r.output
+
+
+def test_q6_value_iteration_stopped_early_is_recognised_exactly_at_the_tolerance(weights, tmp_path):
+    """One entry of the sweep V_3 moved by exactly the tolerance still counts as V_3."""
+    sweep = np.asarray(key.value_iteration_iterates("in")[3])
+    answer = sweep.copy()
+    answer[2, 2] += 0.004
+    w = dataclasses.replace(weights, atol=float(np.max(np.abs(sweep - answer))))
+    data = {"gridworld": {"interpretation": "in", "v_star": answer.tolist()}}
+    r = grade(write(tmp_path, data), w, only=("q6_v_star",))["q6_v_star"]
+    assert r.score == pytest.approx(w.credit["early_stop"] * r.max_score) and "V_3" in r.output
+
+
+@pytest.mark.parametrize(
+    ("status", "level"), [(s, v) for s in ("ok", "timeout") for v in containment.CONTAINED]
+)
+def test_q7_cartpole_tells_the_staff_how_policy_py_was_contained(
+    status, level, monkeypatch, weights, tmp_path
+):
+    (tmp_path / "policy.py").write_text("def act(o):\n    return 0\n")
+    run = PolicyRun(status, (500,) * 5, reason="too slow", level=level)
+    monkeypatch.setattr(parts, "run_policy", lambda *a: run)
+    ctx = parts.context(load(tmp_path), dataclasses.replace(weights, episodes=5))
+    parts.grade_cartpole(ctx)
+    (line,) = ctx.log
+    assert repr(level) in line and containment.CONTAINED[level] in line
+
+
+@pytest.mark.parametrize(
+    ("undo", "mistake"),
+    [(lambda g: g.T, "transposed"), (lambda g: g[::-1], "flipped")],
+)
+def test_q6_policy_star_under_a_symmetry_keeps_that_mistakes_credit(
+    undo, mistake, weights, tmp_path
+):
+    opt = np.empty((5, 5), dtype=object)
+    for r_, row in enumerate(key.optimal("in").actions):
+        for c_, cell in enumerate(row):
+            opt[r_, c_] = sorted(cell)
+    data = {"gridworld": {"interpretation": "in", "policy_star": undo(opt).tolist()}}
+    r = grade(write(tmp_path, data), weights, only=("q6_policy_star",))["q6_policy_star"]
+    assert r.score == pytest.approx(weights.credit[mistake] * r.max_score), r.output
+
+
+def test_ec_rms_points_left_out_are_named_five_at_most_in_order(monkeypatch, weights, tmp_path):
+    alphas = parts.TEXTBOOK_ALPHAS
+    ref = key.RMSKey(("1", "2"), alphas, np.full((2, 11), 0.3), np.full((2, 11), 0.1), 100)
+    monkeypatch.setattr(key, "random_walk_rms", lambda: {"n_step_rms": ref})
+    table = {"1": dict.fromkeys(alphas, 0.3)}  # every point of n=2 left out
+    data = {"random_walk": {"n_step_rms": table}}
+    r = grade(write(tmp_path, data), weights, only=("ec_n_step_rms",))["ec_n_step_rms"]
+    listed, more = re.search(r"Missing: (.*?)( \.\.\.)?\.(?: |$)", r.output).groups()
+    assert listed.split("; ") == [f"n=2, alpha={a}" for a in alphas[:5]] and more
