@@ -55,9 +55,11 @@ def test_to_jsonable_refuses_what_json_cannot_hold(bad, phrase):
 
 
 @pytest.mark.parametrize("bad", [np.float64("nan"), np.float32("inf"), np.float64("-inf")])
-def test_dumps_json_refuses_a_non_finite_numpy_scalar(bad):
-    with pytest.raises(ValueError, match=r"(?i)non-finite|not JSON compliant"):
+def test_a_non_finite_numpy_scalar_is_refused(bad):
+    with pytest.raises(ValueError, match=r"(?i)non-finite"):
         dumps_json({"x": [1.0, bad]})  # JSON has no NaN nor Infinity
+    with pytest.raises(ValueError, match=r"(?i)non-finite"):
+        to_jsonable({"x": bad})  # refused where it is converted, not only when written
 
 
 def test_atomic_write_rewrites_only_on_change_and_keeps_the_mtime(tmp_path):

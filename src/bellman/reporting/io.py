@@ -31,7 +31,7 @@ def to_jsonable(obj: Any) -> Any:
     if isinstance(obj, np.integer):
         return int(obj)
     if isinstance(obj, np.floating):
-        return float(obj)
+        obj = float(obj)  # and checked as a Python float below
     if isinstance(obj, float) and not np.isfinite(obj):
         raise ValueError(f"refusing to write a non-finite float ({obj}) to JSON")
     if obj is not None and not isinstance(obj, str | int | float):
