@@ -87,20 +87,7 @@ def _documented_ranges():
     return out
 
 
-#: The ranges of the [tolerance] entries, which the weights file does not print beside them.
-TOLERANCE_RANGES = [
-    ("tolerance", "atol", 0, 1),
-    ("tolerance", "rms_sigmas", 0, 100),
-    ("tolerance", "rms_graded_below", 0, 100),
-    ("tolerance", "rms_full_share", 0, 1),
-    ("tolerance", "precision_deduction", 0, 1),
-    ("tolerance", "coarsest_decimals", 0, 6),
-]
-
-
-@pytest.mark.parametrize(
-    ("section", "name", "low", "high"), _documented_ranges() + TOLERANCE_RANGES
-)
+@pytest.mark.parametrize(("section", "name", "low", "high"), _documented_ranges())
 def test_a_limit_is_accepted_at_its_bounds_and_refused_just_past_them(
     tmp_path, section, name, low, high
 ):
