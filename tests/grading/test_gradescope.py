@@ -69,6 +69,8 @@ def test_the_table_shows_the_feedback_between_rules_as_wide_as_its_widest_line(o
     assert rules == [1, len(lines) - 2]  # under the header and above the total
     assert all(len(lines[i]) == max(map(len, lines)) for i in rules)
     feedback = [line.split("/ 2", 1)[-1] for line in lines[2:-2]]  # after each "1 / 2"
+    ends = {lines[0].index("points") + 6, lines[-1].index("/ ") + 2 + len(str(2 * len(outputs)))}
+    assert ends == {line.index("/ 2") + 3 for line in lines[2:-2] if "/ 2" in line}  # one column
     assert " ".join(feedback).split() == " ".join(outputs).split()  # each part's words, no more
 
 

@@ -78,7 +78,7 @@ def write_results(path: Path, results: Sequence[PartResult], notes: Sequence[str
 def table(results: Sequence[PartResult], title: str = "") -> str:
     """A plain-text table: one row per part with its points and its feedback, wrapped."""
     final = [capped(r) for r in results]
-    width = max(len(r.name) for r in final)
+    width = max(len("part"), len("total"), *(len(r.name) for r in final))  # heads fit too
     head = f"{'part':<{width}}  {'points':>13}  feedback"
     rows = []
     for r in final:
