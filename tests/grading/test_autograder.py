@@ -89,6 +89,17 @@ def test_the_lock_is_followed_by_its_via_lines_with_names_normalised():
     ]
 
 
+def test_the_lock_is_read_whatever_the_indentation_of_its_continuation_lines():
+    """One space before a hash or a `# via`, none after a via list's `#`: the same closure."""
+    lock = (
+        "alpha==1.0 \\\n --hash=sha256:aa\n # via bellman (pyproject.toml)\n"
+        "beta==2.0 \\\n --hash=sha256:bb\n # via\n #alpha\n"
+        "pytest==8.0 \\\n --hash=sha256:dd\n # via bellman (pyproject.toml)\n"
+    )
+    text = runtime_requirements(lock, ["alpha"])
+    assert text.splitlines() == lock.splitlines()[0:2] + lock.splitlines()[3:5]
+
+
 def test_outside_git_every_file_under_src_bellman_but_caches_is_shipped(tmp_path):
     for name in ("bellman/a.py", "bellman/sub/b.toml", "bellman/__pycache__/a.pyc", "other/c.py"):
         path = tmp_path / "src" / name

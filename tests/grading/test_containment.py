@@ -307,6 +307,26 @@ def test_a_grader_that_adopted_orphans_before_a_run_still_does_after_it(tmp_path
     assert flag.value == 1
 
 
+@LINUX
+def test_the_end_of_a_run_does_not_wait_on_an_older_child_of_the_grader(tmp_path):
+    """An older child of the grader's, in a session of its own, is not an orphan of the run.
+
+    Ending the run neither kills it nor waits for it to go.
+    """
+    older = subprocess.Popen(["sleep", "30"], start_new_session=True)
+    box = containment.Box(tmp_path, "process-group", containment.Limits(20, 2048))
+    try:
+        with open(os.devnull, "wb") as null:
+            box.start(null.fileno(), null.fileno(), null.fileno())
+            began = time.monotonic()
+            box.end()
+        assert time.monotonic() - began < 2.5  # not the end's 500 rounds spent on it
+        assert older.poll() is None
+    finally:
+        older.kill()
+        older.wait()
+
+
 @ROOT_ONLY
 def test_a_uid_is_leased_to_one_run_at_a_time():
     first = containment.UidLease()
