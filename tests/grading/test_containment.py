@@ -478,12 +478,25 @@ def test_trying_a_level_closes_every_descriptor_it_opened_even_number_0():
 
 @LINUX
 @pytest.mark.skipif(shutil.which("kill") is None, reason="needs kill(1)")
+@ROOT_ONLY
 def test_kill_uid_out_of_rounds_says_whether_a_process_of_the_uid_is_left():
-    """With no round to kill in, it only looks: our own uid runs this test, a free one nothing."""
-    assert containment.kill_uid(os.getuid(), rounds=0) is False
-    used = set()
-    for name in filter(str.isdigit, os.listdir("/proc")):
-        with contextlib.suppress(OSError):
-            used.add(os.stat(f"/proc/{name}").st_uid)
-    free = next(u for u in containment.UIDS if u not in used)
-    assert containment.kill_uid(free, rounds=0) is True
+    """With no round to kill in, it only looks: a leased uid running a sleeper, then none."""
+    lease = containment.UidLease()
+    try:
+        sleeper = subprocess.Popen(["sleep", "30"], user=lease.uid, group=lease.uid)
+        try:
+            assert containment.kill_uid(lease.uid, rounds=0) is False
+            assert sleeper.poll() is None  # looked at, not killed
+        finally:
+            sleeper.kill()
+            sleeper.wait(timeout=5)
+        assert containment.kill_uid(lease.uid, rounds=0) is True
+    finally:
+        lease.release()
+
+
+@pytest.mark.parametrize("uid", [0, os.getuid(), containment.UIDS[0] - 1, 60_000, 59_000.0, True])
+def test_kill_uid_refuses_a_uid_outside_the_pool(uid):
+    """``kill -1`` run as root or a real user would end processes that are not a student's."""
+    with pytest.raises(ValueError, match=r"^uid must be one of the leased uids"):
+        containment.kill_uid(uid)

@@ -158,8 +158,11 @@ def kill_uid(uid: int, rounds: int = 200) -> bool:
     is every process of ``uid``. The helper is ``kill(1)`` started by ``subprocess`` (fork and
     exec in C), not a forked Python: the grader has threads (numpy's), and a forked copy of a
     threaded Python may deadlock. Returns whether none is left (always ``True`` where ``/proc``
-    cannot tell).
+    cannot tell). Only a uid of :data:`UIDS` is accepted: ``kill -1`` as any other (root's,
+    a user's) would end processes that are not a student's.
     """
+    if isinstance(uid, bool) or not isinstance(uid, int) or uid not in UIDS:
+        raise ValueError(f"uid must be one of the leased uids {UIDS[0]}-{UIDS[-1]}, got {uid!r}")
     kill = shutil.which("kill")
     if kill is None:
         raise RuntimeError("containment needs kill(1) on PATH to end a uid's processes")
