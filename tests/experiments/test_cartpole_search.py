@@ -127,6 +127,16 @@ def test_q7_search_main_writes_the_searched_record_and_marks_the_chosen(
     assert str(tmp_path / "record.json") in lines[3]
 
 
+def test_q7_search_main_rewrites_the_same_search_as_the_recorded_file_byte_for_byte(
+    monkeypatch, tmp_path, search_record
+):
+    committed = cartpole_search.RECORD.read_bytes()
+    monkeypatch.setattr(cartpole_search, "search", lambda: search_record)
+    monkeypatch.setattr(cartpole_search, "RECORD", tmp_path / "record.json")
+    assert cartpole_search.main() == 0
+    assert (tmp_path / "record.json").read_bytes() == committed
+
+
 @pytest.mark.slow
 def test_q7_the_search_record_is_what_the_search_gives(search_record):
     assert cartpole_search.search() == search_record

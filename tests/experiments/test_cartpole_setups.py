@@ -79,6 +79,22 @@ def test_q7_public_setups_bucket_each_variable_by_their_rounding(setup, obs):
         assert config.discretizer()(obs) == np.ravel_multi_index(idx, bins)
 
 
+DECAYS = {  # (alpha floor, alpha start, epsilon floor, epsilon start), as their docstrings say
+    "chan": (0.1, 0.5, 0.01, 1.0),
+    "mutsch": (0.1, 1.0, 0.1, 1.0),
+}
+
+
+@pytest.mark.parametrize("setup", PUBLIC)
+def test_q7_public_setups_decay_by_log10_of_episodes_over_25(setup):
+    config = PUBLIC[setup][0]()
+    a_lo, a_hi, e_lo, e_hi = DECAYS[setup]
+    for t in (0, 24, 25, 40, 100, 249, 1000):
+        raw = 1 - math.log10((t + 1) / 25)
+        assert_allclose(config.alpha(t), max(a_lo, min(a_hi, raw)), rtol=1e-12)
+        assert_allclose(config.epsilon(t), max(e_lo, min(e_hi, raw)), rtol=1e-12)
+
+
 @pytest.mark.parametrize("setup", PUBLIC)
 @pytest.mark.parametrize("field", ["mirror", "q_init"])
 def test_q7_public_setups_start_at_zero_unmirrored_whatever_the_overrides(setup, field):

@@ -22,7 +22,9 @@ def test_q7_a_collapse_is_a_trailing_mean_falling_to_half_its_peak():
     never = [100] * 300  # never reaches the bar
     half = up + [150] * 120  # 300 -> 150: exactly half counts
     short = up[:50]  # fewer episodes than one window: no trailing mean to fall
-    out = cartpole_stats.collapses([fall, dip, never, half, short], [7, 8, 9, 10, 11], bar=200)
+    low = [150] * 150 + [20] * 120  # 150 -> 20, but its peak never reached the bar
+    runs = [fall, dip, never, half, short, low]
+    out = cartpole_stats.collapses(runs, [7, 8, 9, 10, 11, 12], bar=200)
     assert out["collapsed_seeds"] == [7, 10] and out["n_recovered"] == 1
     big = out["largest"]
     assert (big["seed"], big["peak"], big["trough"], big["final"]) == (7, 300.0, 50.0, 400.0)

@@ -81,9 +81,15 @@ def test_scale_config_refuses_bad_settings_by_name(settings, match):
         ScaleConfig(**settings)
 
 
+@pytest.mark.parametrize("name", ["dense_max_size", "krylov_max_size", "fit_min_size"])
+def test_scale_config_size_limits_accept_zero(name):
+    config = ScaleConfig(sizes=(5, 6), **{"fit_min_size": 5, name: 0})  # 0: never, or all
+    assert getattr(config, name) == 0 and config.to_dict()[name] == 0
+
+
 def test_scale_helpers_refuse_bad_input_by_name():
     for call, match in (
-        (lambda: run({"sizes": (5, 10)}), "config"),
+        (lambda: run({"sizes": (5, 10)}), "config must be a ScaleConfig, got .*dict"),
         (lambda: dense_lu_work(2.5), "n_states"),
         (lambda: dense_lu_work(0), "n_states"),
         (lambda: growth_exponent("abc", [1, 2, 3]), "states"),
