@@ -150,3 +150,21 @@ def test_q7_study_error_prints_the_evaluation_resets_it_would_use():
         cartpole_study.CartPoleStudy(eval_seed_base=base)
     first, last = map(int, re.search(r"resets (\d+)\.\.(\d+)", str(info.value)).groups())
     assert (first, last) == (base, base + study.eval_episodes - 1)
+    first, last = map(int, re.search(r"search's (\d+)\.\.(\d+)", str(info.value)).groups())
+    tune = cartpole_search.TUNING_EVAL_SEED_BASE
+    assert (first, last) == (tune, tune + study.eval_episodes - 1)
+
+
+def test_q7_study_entry_points_refuse_another_object_by_name():
+    with pytest.raises(ValueError, match="^study must be a CartPoleStudy"):
+        cartpole_study.run({"seeds": (0,)})
+    with pytest.raises(ValueError, match="^base must be a CartPoleConfig"):
+        cartpole_study.sensitivity_configs({}, [(1, 1, 4, 4)], [Constant(0.2)], range(5), 60, 100)
+
+
+def test_q7_public_and_no_mirror_runs_are_written_without_their_frames(small_study):
+    out = small_study.to_dict()
+    assert "frames_per_episode" in out and "greedy_eval_frames" in out  # ours keeps them
+    for run in [out["no_mirror"], *out["public"].values()]:
+        assert "frames_per_episode" not in run and "greedy_eval_frames" not in run
+        assert "stats" in run
