@@ -83,6 +83,26 @@ def test_provenance_records_every_seed_key_and_the_commit_time(project, monkeypa
     assert set(record) == declared  # every key the schema declares, and no other
 
 
+def test_provenance_is_dirty_exactly_when_a_tracked_file_has_changes(project, monkeypatch):
+    (project / "requirements.lock").write_text("")
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "0")
+    monkeypatch.setenv("GIT_CEILING_DIRECTORIES", str(project.parent))
+
+    def git(*args):
+        ident = ["-c", "user.name=t", "-c", "user.email=t@t", "-c", "commit.gpgsign=false"]
+        return subprocess.run(["git", *ident, *args], cwd=project, check=True, text=True,
+                              capture_output=True).stdout.strip()  # fmt: skip
+
+    git("init", "-q")
+    git("add", "requirements.lock")
+    git("commit", "-q", "-m", "x")
+    (project / "untracked.txt").write_text("not tracked\n")
+    record = build.provenance({})
+    assert record["git_commit"] == git("rev-parse", "HEAD") and not record["dirty"]
+    (project / "requirements.lock").write_text("# edited\n")
+    assert build.provenance({})["dirty"]
+
+
 def _fragment(project, stem: str, data: dict, token: str | None = "t1") -> None:
     payload = {**data, **({RUN_TOKEN_KEY: token} if token else {})}
     (project / "build" / "fragments" / f"{stem}.json").write_text(json.dumps(payload))

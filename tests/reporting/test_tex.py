@@ -68,6 +68,8 @@ def test_numbers_refuse_what_is_not_a_finite_number_and_carry_it(bad):
         assert err.value.value is bad or (bad != bad and err.value.value != err.value.value)
     with pytest.raises(TexValueError, match="expected an integer value, got 2.5"):
         fmt_int(2.5)
+    with pytest.raises(TexValueError, match="as an integer"):  # says what it expected
+        fmt_int("1")
 
 
 def test_macro_is_a_newcommand_with_a_letters_only_name():
