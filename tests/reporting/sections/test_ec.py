@@ -328,3 +328,9 @@ def test_ec_a_tolerance_prints_as_its_round_number(number):
         assert number(m[name])[0] == pytest.approx(tol, rel=1e-12), (name, m[name])
         power = re.fullmatch(r"1e-?\d+", f"{tol:.0e}")
         assert m[name].startswith("10^") == bool(power), (name, m[name])
+
+
+def test_ec_the_monte_carlo_variance_claim_records_its_closed_form_and_tolerance(recorded):
+    results = fixture()
+    mc = at(*BV, "monte_carlo_variance")(results)
+    recorded(ec.render(results), "ec-monte-carlo-variance", mc, ec.MC_VARIANCE_TOL)
