@@ -7,6 +7,7 @@ import re
 import pytest
 
 from bellman.reporting.sections import figures
+from bellman.reporting.tex import strip_comments
 
 
 def test_one_record_per_figure_made_by_a_notebook_and_none_for_others():
@@ -28,3 +29,10 @@ def test_results_without_figure_records_give_an_empty_record_file(results):
     tex = figures.render(results)["figures_macros.tex"]
     assert "\\makeatletter" in tex and "\\makeatother" in tex
     assert "bellmanfig@" not in tex
+
+
+def test_the_record_file_is_only_comments_and_definitions():
+    records = {"q3_a": "q3.ipynb"}
+    tex = figures.render({"provenance": {"figures": records}})["figures_macros.tex"]
+    lines = [ln.strip() for ln in strip_comments(tex).splitlines() if ln.strip()]
+    assert lines and all(ln.startswith("\\") for ln in lines), lines  # no stray text typeset
