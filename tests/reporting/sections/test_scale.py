@@ -229,3 +229,21 @@ def test_scale_the_linear_methods_claim_records_every_exponent_it_compares(scale
     out = scale.render(scale_results)
     linear, faster = ("vi_work", "gmres_work"), ("splu_work", "dense_work")
     recorded(out, "scale-linear-methods", *({k: exps[k] for k in ks} for ks in (linear, faster)))
+
+
+def test_scale_a_plateau_from_the_smallest_board_is_no_rise(scale_results):
+    rows = scale_results["scale"]["rows"]
+    flat = scale_results["scale"]["v_uniform_at_a_plateau"]
+    for row in rows:
+        row["v_uniform_at_a"] = flat["value"]
+    flat["from_size"] = min(r["size"] for r in rows)  # one value before: nothing rises
+    with pytest.raises(ClaimError) as err:
+        scale.render(scale_results)
+    assert err.value.claim == "scale-v-uniform-a-rises"
+
+
+def test_scale_a_round_tolerance_prints_without_trailing_zeros(scale_results, macros, number):
+    tol = scale_results["scale"]["config"]["tol"]
+    assert f"{tol:.0e}" == "1e-08"  # the fixture's tolerance is a power of ten
+    out = macros(scale.render(scale_results)["scale_macros.tex"])["ScaleTol"]
+    assert "." not in out and number(out)[0] == pytest.approx(tol, rel=1e-12), out
