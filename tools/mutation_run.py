@@ -38,6 +38,7 @@ import json
 import os
 import random
 import re
+import shutil
 import subprocess
 import sys
 from collections import defaultdict
@@ -172,6 +173,20 @@ sys.argv = ["mutmut", *sys.argv[2:]]
 mm.cli()
 """
 )
+
+
+def contained(cmd: list[str]) -> list[str]:
+    """``cmd`` in a PID namespace of its own when run as root on Linux, else ``cmd``.
+
+    The grader's containment code runs as root under its tests, and so do its mutants: one
+    that drops ``user=uid`` from ``kill_uid`` runs ``kill -KILL -1`` as root, which ends every
+    process on the machine (it did, twice, before this). In a PID namespace of its own
+    (``unshare --pid --fork --mount-proc``) ``kill -1`` reaches only the run's own processes.
+    """
+    unshare = shutil.which("unshare")
+    if not sys.platform.startswith("linux") or os.geteuid() != 0 or unshare is None:
+        return cmd
+    return [unshare, "--pid", "--fork", "--mount-proc", "--kill-child", *cmd]
 
 
 def mutant_module(name: str) -> str:
@@ -486,7 +501,9 @@ def main(argv: list[str] | None = None) -> int:
         chosen = sorted({x for v in drawn.values() for x in v})
         print(f"+ mutmut run --max-children {args.jobs} <{len(chosen)} sampled>", flush=True)
         run = ["run", "--max-children", str(args.jobs), *chosen]
-        status = subprocess.run([sys.executable, "-c", _LAUNCH, ",".join(only), *run]).returncode
+        status = subprocess.run(
+            contained([sys.executable, "-c", _LAUNCH, ",".join(only), *run])
+        ).returncode
     elif not args.summary:
         globs = [g for sel in args.module for g in module_globs(sel)]
         if args.survivors:
@@ -511,7 +528,7 @@ def main(argv: list[str] | None = None) -> int:
             flush=True,
         )
         if not (args.survivors and not globs):
-            status = subprocess.run(cmd, check=False).returncode
+            status = subprocess.run(contained(cmd), check=False).returncode
     sample = json.loads(SAMPLE_FILE.read_text(encoding="utf-8")) if SAMPLE_FILE.is_file() else None
     summary = summarise(load_verdicts(), sample)
     text = render(summary)

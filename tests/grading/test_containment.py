@@ -314,6 +314,7 @@ def test_the_end_of_a_run_does_not_wait_on_an_older_child_of_the_grader(tmp_path
     Ending the run neither kills it nor waits for it to go.
     """
     older = subprocess.Popen(["sleep", "30"], start_new_session=True)
+    time.sleep(0.05)  # older by its start time, which /proc gives in ticks of 10 ms
     box = containment.Box(tmp_path, "process-group", containment.Limits(20, 2048))
     try:
         with open(os.devnull, "wb") as null:

@@ -7,6 +7,10 @@ from __future__ import annotations
 
 import importlib.util
 import math
+import os
+import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -101,3 +105,15 @@ def test_plain_copies_of_selected_files_are_dropped_mutated_ones_kept(monkeypatc
     # the verdicts beside a dropped copy stay: mutmut keeps them for unchanged functions
     assert (copies / "plain_with_meta.py.meta").is_file()
     assert not stats.exists()  # recorded while those files ran plain: no call into them
+
+
+def test_a_mutation_run_as_root_has_a_pid_namespace_of_its_own():
+    """As root a mutant's ``kill -1`` must reach only the run's own processes, not the machine's."""
+    cmd = [sys.executable, "-c", "import os; print(os.getpid())"]
+    wrapped = mutation_run.contained(cmd)
+    linux_root = sys.platform.startswith("linux") and os.geteuid() == 0
+    if not (linux_root and shutil.which("unshare")):
+        assert wrapped == cmd
+        return
+    out = subprocess.run(wrapped, capture_output=True, text=True, check=True).stdout
+    assert out.split() == ["1"]  # the first process of a new PID namespace
