@@ -63,10 +63,12 @@ def results() -> dict:
 
 
 def test_glance_the_assignments_setup_comes_first_and_is_worded_from_the_data(
-    results, macros, decisions
+    results, macros, decisions, printed
 ):
     out = glance.render(results)
     m = macros(out["glance_macros.tex"])
+    disc = results["cartpole"]["assignment_setup"]["hyperparameters"]["discretizer"]
+    printed(m["GlanceAssignXBound"], disc["high"][0], "the bound of x")
     assert (m["GlanceAssignSeeds"], m["GlanceAssignShortest"]) == ("3", "210")
     assert m["GlanceAssignMeeting"] == "every one of the $3$ agents"
     assert m["GlanceCartEvalRange"] == "for $500$ frames in every episode"

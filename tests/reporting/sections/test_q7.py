@@ -7,6 +7,7 @@ every claim of the prose is decided and flips; the schedule formulas evaluate to
 from __future__ import annotations
 
 import copy
+import json
 import operator
 import re
 from functools import reduce
@@ -117,6 +118,9 @@ def test_q7_the_table_shows_q_star_q_and_q_without_exploration():
         want = [*chain["q_star"][i], *chain["q_learned"][i], *chain["q_learned_no_exploration"][i]]
         np.testing.assert_allclose([float(c) for c in cells[1:]], want, rtol=0, atol=5e-5)
     assert len(body) == 5
+    head = table.split("\\toprule\n")[1].split(" \\\\\n\\midrule")[0].split(" & ")
+    actions = [re.fullmatch(r"\$[^$]*\\mathrm\{(\w+)\}\)\$", h) for h in head[1:]]
+    assert [a and a.group(1) for a in actions] == chain["actions"] * 3  # each head its action
 
 
 def test_q7_the_prose_names_every_decision(decisions):
@@ -124,7 +128,10 @@ def test_q7_the_prose_names_every_decision(decisions):
         (paths.REPORT / "sections" / f).read_text(encoding="utf-8")
         for f in ("q7.tex", "conventions.tex")
     )
-    decided = {d["name"] for d in decisions(q7.render(fixture()))}
+    out = q7.render(fixture())
+    decided = {d["name"] for d in decisions(out)}
+    (file,) = [f for f in out if f.startswith("claims_")]
+    assert file == f"claims_{json.loads(out[file])['section']}.json" == "claims_q7.json"
     assert decided == {n for n in prose_claims(tex) if n.startswith("q7-chain-")} == set(FLIPS)
     used = set(re.findall(r"\\(QSevenChain[A-Za-z]+)", tex))
     assert used <= set(macros(fixture()))

@@ -47,7 +47,7 @@ def test_q7_every_macro_of_the_prose_is_rendered_and_every_claim_is_named(
     assert {n for n in prose_claims(prose())} <= {d["name"] for d in decided}
 
 
-def test_q7_macros_read_back_to_the_study(results, macros, printed, number):
+def test_q7_macros_read_back_to_the_study(results, macros, printed, number, digits):
     results = copy.deepcopy(results)
     cp = results["cartpole"]
     cp["path"]["rows"][1]["change"]["seeds_meeting_bar"] = -2  # a step that loses agents
@@ -69,6 +69,9 @@ def test_q7_macros_read_back_to_the_study(results, macros, printed, number):
         map(str, a["hyperparameters"]["discretizer"]["bins"])
     )
     assert float(m["QSevenAsgXEdge"]) == pytest.approx(a["edges"][0][-1], abs=0.05)
+    assert digits(m["QSevenAsgXEdge"]) == digits(m["QSevenXThreshold"])  # set side by side
+    printed(m["QSevenThetaDeg"], cp["hyperparameters"]["theta_threshold_degrees"], "theta")
+    assert digits(m["QSevenThetaDeg"]) == 0  # whole degrees
     assert int(m["QSevenStudyFrames"].replace(r"\,", "")) == cp["frames_total"]["training"]
     printed(m["QSevenXThreshold"], cp["hyperparameters"]["x_threshold"], "x threshold")
     sens = (number(m["QSevenSensSeedFirst"])[0], number(m["QSevenSensSeedLast"])[0])
@@ -101,17 +104,31 @@ def test_q7_the_assignments_words_record_the_numbers_they_compare(results, recor
     recorded(out, "QSevenMirrorHelps", cp["stats"]["seeds_all_500"], twin)
 
 
-def test_q7_the_paths_change_words_record_the_change(results, recorded):
+def test_q7_the_paths_change_words_record_the_change(results, recorded, macros):
     out = q7_cartpole.render(results)
+    m = macros(out["q7_cartpole_macros.tex"])
+    folds = 0
     for row in results["cartpole"]["path"]["rows"][1:]:
         name = q7_cartpole.PATH_NAMES[row["key"]]
         for what, word in (("seeds_meeting_bar", "MeetBar"), ("seeds_all_500", "AllFiveHundred")):
             recorded(out, f"QSevenPath{name}{word}Change", row["change"][what])
+        said = m[f"QSevenPath{name}SolveChange"]
+        if said.startswith(("falls", "rises")):  # the fold printed, or "slightly" for 1.0
+            fold = "1.0" if said.endswith("slightly") else said.split()[-1].removesuffix("-fold")
+            recorded(out, f"QSevenPath{name}SolveChange", row["change"]["solve_median_ratio"], fold)
+            folds += 1
+    assert folds
 
 
 def test_q7_tables_show_the_data(results):
     cp = results["cartpole"]
     out = q7_cartpole.render(results)
+
+    def head(table: str) -> list[str]:
+        text = out[table].split("\\toprule", 1)[1].split("\\midrule", 1)[0]
+        return re.split(r"\s*&\s*", text.strip().removesuffix("\\\\").strip())
+
+    assert head("q7_path_table.tex")[1:] == head("q7_compare_table.tex")  # the same heads
     path_rows = [r for r in out["q7_path_table.tex"].splitlines() if re.match(r"\d+ &", r)]
     assert len(path_rows) == len(cp["path"]["rows"])
     for line, row in zip(path_rows, cp["path"]["rows"], strict=True):
@@ -152,6 +169,9 @@ def test_q7_collapses_are_described_from_the_data(results, macros):
     a["stats"]["collapses"].update(n_collapsed=0, largest=None)
     words = macros(q7_cartpole.render(r)["q7_cartpole_macros.tex"])["QSevenAsgCollapseWords"]
     assert words == "No agent collapses."
+    a["stats"]["collapses"].update(n_collapsed=2, largest=big, collapsed_seeds=[1, 3])
+    words = macros(q7_cartpole.render(r)["q7_cartpole_macros.tex"])["QSevenAsgCollapseWords"]
+    assert "Collapses: $2$ of the $4$ agents (seeds $1$, $3$)." in words
 
 
 @pytest.mark.parametrize(
@@ -170,6 +190,10 @@ def test_q7_collapses_are_described_from_the_data(results, macros):
             "q7-search-tip-first",
         ),
         (lambda cp: cp["assignment_setup"]["frames_per_episode"][1].pop(), "q7-asg-whole-budget"),
+        (
+            lambda cp: cp["assignment_search"]["summary"].update(tip_meeting=1),
+            "q7-asg-tip-falls-short",
+        ),
         (
             lambda cp: cp["assignment_search"]["candidates"][0]["hyperparameters"].update(
                 alpha={"kind": "constant", "value": 0.5}
@@ -205,7 +229,7 @@ def test_q7_word_choices_follow_their_data(results, macros):
     assert words(100.0, 150.0, mirrored - 1)[2] == "fewer"
 
 
-def test_q7_our_grid_is_fastest_only_by_more_than_the_tie_tolerance(results, macros):
+def test_q7_our_grid_is_fastest_only_by_more_than_the_tie_tolerance(results, macros, recorded):
     tol = q7_cartpole.SENS_TIE_EPISODES
     r = copy.deepcopy(results)
     sens = r["cartpole"]["sensitivity"]["mirror"]
@@ -222,6 +246,25 @@ def test_q7_our_grid_is_fastest_only_by_more_than_the_tie_tolerance(results, mac
     assert word(100.0, 100.0 + tol).startswith("ties")
     assert word(100.0 + tol, 100.0).startswith("ties")
     assert word(100.0 + tol + 1, 100.0).startswith("is not among the fastest")
+    word(100.0, 100.0 + tol + 1)
+    recorded(q7_cartpole.render(r), "QSevenSensMirrorOursTied", ours, tol)
+    sens.pop("best_cell")
+    sens.update(median_episodes=[[None, None], [None, None]])
+    said = macros(q7_cartpole.render(r)["q7_cartpole_macros.tex"])["QSevenSensMirrorOursBest"]
+    assert said.startswith("cannot be ranked")  # no cell solves within the budget
+
+
+def test_q7_the_tip_falls_short_on_its_own_seeds(results, decisions, recorded):
+    r = copy.deepcopy(results)
+    search = r["cartpole"]["assignment_search"]
+    tip, other = search["candidates"][:2]
+    tip.update(seeds_meeting_bar=50, n_seeds=100)
+    other.update(seeds_meeting_bar=49, n_seeds=50)  # fewer seeds than the tip, none meeting all
+    search["summary"]["tip_meeting"] = 50
+    out = q7_cartpole.render(r)
+    (claim,) = [d for d in decisions(out) if d["name"] == "q7-asg-tip-falls-short"]
+    assert claim["holds"]
+    recorded(out, "q7-asg-tip-falls-short", 50, 100)
 
 
 def test_q7_hyperparameter_formatters():
