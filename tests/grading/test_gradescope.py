@@ -63,6 +63,7 @@ def test_results_json_is_gradescopes_plain_text_format():
     outputs=st.lists(st.text("ab c", max_size=300), min_size=1, max_size=4),
     name=st.text("q_3", min_size=1, max_size=30),
 )
+@example(outputs=["ab c " * 60], name="q3")  # wrapped to five lines
 def test_the_table_shows_the_feedback_between_rules_as_wide_as_its_widest_line(outputs, name):
     lines = table([PartResult(name, "T", 1.0, 2.0, o) for o in outputs]).splitlines()
     rules = [i for i, line in enumerate(lines) if line and set(line) == {"-"}]
