@@ -420,15 +420,17 @@ def test_a_parts_score_is_its_share_of_the_points_at_four_decimals(weights, tmp_
         ("ec_n_step_rms", {"random_walk": {"n_step_rms": "a table"}}),
         ("ec_lambda_return_rms", {"random_walk": {"lambda_return_rms": [1, 2]}}),
         ("q6_policy_star", {"gridworld": {"policy_star": [["north"] * 5] * 5}}),
+        ("q6_policy_star", {"gridworld": {"policy_star": "a table"}}),
     ],
 )
 def test_every_part_result_carries_its_part_and_title_whatever_the_answer(
     part, data, weights, tmp_path
 ):
-    """The part's key, and a title naming the field of answers.json it grades."""
+    """The part's key, its points, and a title naming the field of answers.json it grades."""
     r = parts.grade(load(write(tmp_path, data)), weights, (part,))[0]
     ((section, answer),) = data.items()
     assert r.part == part and f"{section}.{next(iter(answer))}" in r.name
+    assert r.max_score == weights.points[part]  # also when the answer cannot be read
     assert r.score < r.max_score
 
 
