@@ -182,11 +182,15 @@ def contained(cmd: list[str]) -> list[str]:
     that drops ``user=uid`` from ``kill_uid`` runs ``kill -KILL -1`` as root, which ends every
     process on the machine (it did, twice, before this). In a PID namespace of its own
     (``unshare --pid --fork --mount-proc``) ``kill -1`` reaches only the run's own processes.
+    Its exit status is ``cmd``'s.
     """
     unshare = shutil.which("unshare")
     if not sys.platform.startswith("linux") or os.geteuid() != 0 or unshare is None:
         return cmd
-    return [unshare, "--pid", "--fork", "--mount-proc", "--kill-child", *cmd]
+    # sh, not mutmut, is the namespace's first process, which adopts its orphans: mutmut's
+    # wait for its workers must not reap them (it stops on a pid it did not start).
+    shell = ["sh", "-c", '"$@"; exit $?', "sh"]
+    return [unshare, "--pid", "--fork", "--mount-proc", "--kill-child", *shell, *cmd]
 
 
 def mutant_module(name: str) -> str:

@@ -109,11 +109,12 @@ def test_plain_copies_of_selected_files_are_dropped_mutated_ones_kept(monkeypatc
 
 def test_a_mutation_run_as_root_has_a_pid_namespace_of_its_own():
     """As root a mutant's ``kill -1`` must reach only the run's own processes, not the machine's."""
-    cmd = [sys.executable, "-c", "import os; print(os.getpid())"]
+    cmd = [sys.executable, "-c", "import os, sys; print(os.getppid()); sys.exit(3)"]
     wrapped = mutation_run.contained(cmd)
     linux_root = sys.platform.startswith("linux") and os.geteuid() == 0
     if not (linux_root and shutil.which("unshare")):
         assert wrapped == cmd
         return
-    out = subprocess.run(wrapped, capture_output=True, text=True, check=True).stdout
-    assert out.split() == ["1"]  # the first process of a new PID namespace
+    done = subprocess.run(wrapped, capture_output=True, text=True)
+    assert done.stdout.split() == ["1"]  # a child of a new PID namespace's first process
+    assert done.returncode == 3  # the command's own status
