@@ -226,37 +226,49 @@ def test_the_end_of_a_run_signals_no_process_but_its_own(where, policy_folder, m
             p.wait()
 
 
-@ROOT_ONLY
-@LINUX
-def test_every_process_of_a_uid_is_killed_and_its_files_removed(tmp_path):
+@pytest.fixture
+def leased_sleeper():
+    """``(uid, process)``: a leased uid and a ``sleep 30`` run as it, both ended afterwards."""
     lease = containment.UidLease()
     try:
         uid = lease.uid
         sleeper = subprocess.Popen(["sleep", "30"], user=uid, group=uid, extra_groups=[])
-        shared = tmp_path / "shared"  # stands for /tmp, /var/tmp, /dev/shm
-        shared.mkdir()
-        mine = shared / "left"
-        mine.mkdir()
-        (mine / "f").write_text("x")
-        os.chown(mine / "f", uid, uid)
-        os.chown(mine, uid, uid)
-        other = tmp_path / "other.txt"
-        other.write_text("kept")
-        time.sleep(0.1)
-        assert containment.kill_uid(uid)
-        assert sleeper.wait(timeout=5) == -signal.SIGKILL
-        assert containment.remove_files_of(uid, (str(shared),)) == 1  # the folder, with its file
-        assert not mine.exists() and other.read_text() == "kept"
+        try:
+            yield uid, sleeper
+        finally:
+            sleeper.kill()  # nothing if it is gone already
+            sleeper.wait(timeout=5)
     finally:
         lease.release()
 
 
 @ROOT_ONLY
 @LINUX
+def test_every_process_of_a_uid_is_killed_and_its_files_removed(tmp_path, leased_sleeper):
+    uid, sleeper = leased_sleeper
+    shared = tmp_path / "shared"  # stands for /tmp, /var/tmp, /dev/shm
+    shared.mkdir()
+    mine = shared / "left"
+    mine.mkdir()
+    (mine / "f").write_text("x")
+    os.chown(mine / "f", uid, uid)
+    os.chown(mine, uid, uid)
+    other = tmp_path / "other.txt"
+    other.write_text("kept")
+    time.sleep(0.1)
+    assert containment.kill_uid(uid)
+    assert sleeper.wait(timeout=5) == -signal.SIGKILL
+    assert containment.remove_files_of(uid, (str(shared),)) == 1  # the folder, with its file
+    assert not mine.exists() and other.read_text() == "kept"
+
+
+@ROOT_ONLY
+@LINUX
 def test_killing_a_uids_processes_keeps_the_kill_helpers_complaints_off_the_graders_output(
-    monkeypatch, capfd
+    monkeypatch, capfd, leased_sleeper
 ):
     """A ``kill`` that complains (a process gone in between, say) says nothing on our stderr."""
+    uid, sleeper = leased_sleeper
     real = shutil.which("kill")
     helper = Path(tempfile.mkdtemp())
     try:
@@ -266,16 +278,10 @@ def test_killing_a_uids_processes_keeps_the_kill_helpers_complaints_off_the_grad
         )
         (helper / "kill").chmod(0o755)
         monkeypatch.setenv("PATH", f"{helper}:{os.environ['PATH']}")
-        lease = containment.UidLease()
-        try:
-            uid = lease.uid
-            sleeper = subprocess.Popen(["sleep", "30"], user=uid, group=uid, extra_groups=[])
-            capfd.readouterr()
-            assert containment.kill_uid(uid)
-            assert sleeper.wait(timeout=5) == -signal.SIGKILL
-            assert "complains" not in capfd.readouterr().err
-        finally:
-            lease.release()
+        capfd.readouterr()
+        assert containment.kill_uid(uid)
+        assert sleeper.wait(timeout=5) == -signal.SIGKILL
+        assert "complains" not in capfd.readouterr().err
     finally:
         shutil.rmtree(helper)
 
@@ -480,20 +486,14 @@ def test_trying_a_level_closes_every_descriptor_it_opened_even_number_0():
 @LINUX
 @pytest.mark.skipif(shutil.which("kill") is None, reason="needs kill(1)")
 @ROOT_ONLY
-def test_kill_uid_out_of_rounds_says_whether_a_process_of_the_uid_is_left():
+def test_kill_uid_out_of_rounds_says_whether_a_process_of_the_uid_is_left(leased_sleeper):
     """With no round to kill in, it only looks: a leased uid running a sleeper, then none."""
-    lease = containment.UidLease()
-    try:
-        sleeper = subprocess.Popen(["sleep", "30"], user=lease.uid, group=lease.uid)
-        try:
-            assert containment.kill_uid(lease.uid, rounds=0) is False
-            assert sleeper.poll() is None  # looked at, not killed
-        finally:
-            sleeper.kill()
-            sleeper.wait(timeout=5)
-        assert containment.kill_uid(lease.uid, rounds=0) is True
-    finally:
-        lease.release()
+    uid, sleeper = leased_sleeper
+    assert containment.kill_uid(uid, rounds=0) is False
+    assert sleeper.poll() is None  # looked at, not killed
+    sleeper.kill()
+    sleeper.wait(timeout=5)
+    assert containment.kill_uid(uid, rounds=0) is True
 
 
 @pytest.mark.parametrize("uid", [0, os.getuid(), containment.UIDS[0] - 1, 60_000, 59_000.0, True])
